@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because Debian's VTK/HDF5 config files need MPI::MPI_C.
+project(rbcflow VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RBCFLOW_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(RBCFLOW_TESTS "Build the test suite" ON)
+
+# Every dependency is a Debian 12 package; nothing is downloaded.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+if(RBCFLOW_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+add_subdirectory(solver)
+add_subdirectory(app)
+
+if(RBCFLOW_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

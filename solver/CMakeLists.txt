@@ -1,0 +1,12 @@
+# The solver library: physics, scene model, diagnostics, HDF5 I/O. No VTK, OpenGL or ImGui here.
+add_library(rbcflow_solver
+  derived.cpp
+  scene_params.cpp
+  scene_parse.cpp
+  scene_check.cpp
+  scene_write.cpp
+)
+target_include_directories(rbcflow_solver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbcflow_solver PUBLIC
+  Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX hdf5::hdf5_cpp hdf5::hdf5
+  nlohmann_json::nlohmann_json Threads::Threads)

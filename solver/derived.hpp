@@ -1,0 +1,37 @@
+// Derived parameters: everything computed from a SceneSpec in one place (h, c0, EOS stiffness,
+// particle mass, wall layers, the time-step limits). Both the checker and the Simulation use it.
+#pragma once
+
+#include <string>
+
+#include "solver/scene_spec.hpp"
+
+namespace rbcflow {
+
+// The stability limits of model.md §2; `binding` names the smallest.
+enum class DtLimit : int { Fixed = 0, Acoustic = 1, Viscous = 2, BodyForce = 3 };
+const char* dtLimitName(DtLimit l);
+
+struct DtLimits {
+  double acoustic = 0;    // 0.25 h / (c0 + |v|max) [s]
+  double viscous = 0;     // 0.125 h^2 rho0 / mu, smallest over the phases [s]
+  double body_force = 0;  // 0.25 sqrt(h / |f|max) [s]; infinity without a body force
+  double smallest() const;
+  DtLimit binding() const;
+};
+
+struct Derived {
+  double h = 0;            // smoothing length [m]
+  double support = 0;      // kernel support radius 2h [m]
+  double c0 = 0;           // artificial sound speed [m/s]
+  int wall_layers = 0;     // wall particle layers, enough to cover the support
+  int nx = 0, ny = 0;      // fluid lattice size
+  DtLimits limits;         // at rest (|v|max = expected speed)
+};
+
+Derived derive(const SceneSpec& s);
+
+// Limits for the current largest speed [m/s]; scene values otherwise.
+DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax);
+
+}  // namespace rbcflow

@@ -1,0 +1,53 @@
+// The 2D cubic spline smoothing kernel (paper Eq. 6) with support 2h.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+namespace rbcflow {
+
+struct CubicSpline2D {
+  double h;        // smoothing length [m]
+  double sigma;    // normalisation 15 / (7 pi h^2) [1/m^2]
+  double inv_h;    // 1/h [1/m]
+  double support;  // 2h [m]
+
+  explicit CubicSpline2D(double h_)
+      : h(h_), sigma(15.0 / (7.0 * std::numbers::pi * h_ * h_)), inv_h(1.0 / h_), support(2.0 * h_) {}
+
+  // paper Eq. 6: W(R, h) = 15/(7 pi h^2) {2/3 - R^2 + R^3/2 ; (2-R)^3/6 ; 0}, R = r/h.
+  double w(double r) const {
+    const double q = r * inv_h;
+    if (q < 1.0) return sigma * (2.0 / 3.0 - q * q + 0.5 * q * q * q);
+    if (q < 2.0) {
+      const double t = 2.0 - q;
+      return sigma * t * t * t / 6.0;
+    }
+    return 0.0;
+  }
+
+  // dW/dr [1/m^3].
+  double dwdr(double r) const {
+    const double q = r * inv_h;
+    if (q < 1.0) return sigma * inv_h * (-2.0 * q + 1.5 * q * q);
+    if (q < 2.0) {
+      const double t = 2.0 - q;
+      return -0.5 * sigma * inv_h * t * t;
+    }
+    return 0.0;
+  }
+
+  // (1/r) dW/dr [1/m^4], so that grad_i W_ij = r_ij * f(r); finite at r = 0.
+  double gradFactor(double r) const {
+    const double q = r * inv_h;
+    const double c = sigma * inv_h * inv_h;
+    if (q < 1.0) return c * (-2.0 + 1.5 * q);
+    if (q < 2.0) {
+      const double t = 2.0 - q;
+      return -0.5 * c * t * t / q;
+    }
+    return 0.0;
+  }
+};
+
+}  // namespace rbcflow

@@ -1,0 +1,37 @@
+// Verlet neighbour lists built from a cell-linked list with cells of size r_list = 2h + skin.
+// Lists are rebuilt only when some particle has moved more than skin/2 since the last build, so
+// between builds every pair within 2h is guaranteed to be in the list.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "solver/box.hpp"
+#include "solver/types.hpp"
+
+namespace rbcflow {
+
+class NeighborList {
+ public:
+  // Every fluid particle lists all particles within r_list; a wall particle lists fluid only.
+  void build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box, double r_list);
+
+  // True when the largest displacement since the last build exceeds half the skin.
+  bool needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const;
+
+  // Neighbours of particle i: nbr()[begin(i) .. end(i)), in a fixed, thread-independent order.
+  std::uint32_t begin(std::size_t i) const { return offsets_[i]; }
+  std::uint32_t end(std::size_t i) const { return offsets_[i + 1]; }
+  const std::vector<std::uint32_t>& nbr() const { return nbr_; }
+
+  std::size_t builds() const { return builds_; }
+  std::size_t pairs() const { return nbr_.size(); }
+
+ private:
+  std::vector<std::uint32_t> offsets_;  // (n + 1)
+  std::vector<std::uint32_t> nbr_;      // concatenated lists
+  std::vector<Vec2> x_at_build_;        // positions at the last build [m]
+  std::size_t builds_ = 0;
+};
+
+}  // namespace rbcflow

@@ -1,0 +1,84 @@
+// SceneSpec: the typed, fully defaulted description of a scene.
+// A scene file is parsed into a SceneSpec (scene_parse), checked (scene_check), and only then
+// built into a Simulation. Every field here has exactly one entry in the parameter table
+// (scene_params.cpp), which carries its key path, unit, range, default and documentation.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "solver/types.hpp"
+
+namespace rbcflow {
+
+// Where a key was written in the scene file, so a check can point at it.
+struct SourcePos {
+  int line = 0;
+  int column = 0;
+};
+
+// One side of the rectangular domain: periodic, or a no-slip wall with its own velocity.
+enum class SideType { Periodic, Wall };
+
+struct SideSpec {
+  SideType type = SideType::Wall;
+  Vec2 velocity{0.0, 0.0};  // wall velocity [m/s]; only for walls
+};
+
+// Material of one fluid phase.
+struct PhaseSpec {
+  double density = 1025.0;   // rest density rho0 [kg/m^3]
+  double viscosity = 1e-3;   // dynamic viscosity mu [Pa s]
+};
+
+// How the density of a particle is obtained (model.md §2).
+enum class DensityMode { Summation };
+
+struct SceneSpec {
+  // [scene]
+  std::string name = "scene";  // used in output metadata
+
+  // [domain]: the rectangle [0, length] x [0, height]; walls sit exactly on its edges
+  double length = 0.0;  // x extent [m]
+  double height = 0.0;  // y extent [m]
+  double dx = 0.0;      // initial particle spacing [m]
+
+  // [boundary.left|right|bottom|top]
+  SideSpec left{SideType::Periodic, {0, 0}};
+  SideSpec right{SideType::Periodic, {0, 0}};
+  SideSpec bottom{SideType::Wall, {0, 0}};
+  SideSpec top{SideType::Wall, {0, 0}};
+
+  // [fluid.plasma], [fluid.cytoplasm]
+  PhaseSpec plasma{1025.0, 1e-3};
+  PhaseSpec cytoplasm{1050.0, 1e-3};
+
+  // [drive]
+  Vec2 body_force{0.0, 0.0};  // uniform body force per unit mass on the plasma [m/s^2]
+
+  // [sph]
+  double h_factor = 1.2;            // smoothing length h = h_factor * dx [-]
+  double expected_speed = 0.0;      // largest speed the flow is expected to reach [m/s]
+  double sound_speed_factor = 10.0; // c0 = sound_speed_factor * expected_speed [-]
+  DensityMode density_mode = DensityMode::Summation;
+  bool viscous_correction = true;   // normalise the Morris sum by its discrete second moment
+  double neighbor_skin = 0.3;       // Verlet skin as a fraction of dx [-]
+
+  // [time]
+  double end_time = 0.0;  // simulated end time [s]
+  double dt = 0.0;        // fixed time step [s]; 0 = adaptive from the stability limits
+  double cfl = 1.0;       // multiplier on every adaptive limit, <= 1 [-]
+
+  // [output]
+  double output_interval = 0.0;  // simulated time between diagnostics rows [s]; 0 = end only
+
+  // [health]
+  double max_density_deviation = 0.05;  // stop when any |rho/rho0 - 1| exceeds this [-]
+  int check_interval = 10;               // steps between health checks [-]
+
+  // Set by the parser: file the scene came from, and where each key path was written.
+  std::string source_file;
+  std::map<std::string, SourcePos> positions;
+};
+
+}  // namespace rbcflow

@@ -1,0 +1,437 @@
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "solver/reduce.hpp"
+
+namespace rbcflow {
+
+namespace {
+
+enum Side : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
+enum StageId : int { kKickDrift, kNeighbors, kDensity, kWallPressure, kForces, kKick, kHealth };
+
+// Times one stage into its StageTime slot.
+class StageTimer {
+ public:
+  explicit StageTimer(StageTime& s) : s_(s), t0_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    s_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    ++s_.calls;
+  }
+
+ private:
+  StageTime& s_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+// Tait equation of state (paper Eq. 7): p = B ((rho/rho0)^7 - 1).
+inline double taitPressure(double rho, double rho0, double b) {
+  const double r = rho / rho0;
+  const double r2 = r * r, r4 = r2 * r2;
+  return b * (r4 * r2 * r - 1.0);
+}
+
+// Inverse of the Tait law, for wall particles whose pressure is extrapolated.
+inline double taitDensity(double p, double rho0, double b) {
+  return rho0 * std::pow(std::max(1.0 + p / b, 1e-6), 1.0 / 7.0);
+}
+
+}  // namespace
+
+std::string Failure::message() const {
+  std::ostringstream o;
+  o << reason << ": " << kindName(kind) << " particle " << index << " at (" << x.x() << ", "
+    << x.y() << ") m, step " << step << ", t = " << t << " s; largest force term " << largest_term
+    << " (" << largest_term_value << " m/s^2)";
+  return o.str();
+}
+
+Simulation::Simulation(const SceneSpec& spec)
+    : spec_(spec), d_(derive(spec)), kernel_(d_.h) {
+  stages_ = {{"kick_drift"}, {"neighbors"}, {"density"}, {"wall_pressure"},
+             {"forces"},     {"kick"},      {"health"}};
+  box_.size = Vec2(spec.length, spec.height);
+  box_.periodic[0] = spec.left.type == SideType::Periodic;
+  box_.periodic[1] = spec.bottom.type == SideType::Periodic;
+  wall_velocity_ = {spec.left.velocity, spec.right.velocity, spec.bottom.velocity,
+                    spec.top.velocity};
+  eta2_ = 0.01 * d_.h * d_.h;
+  skin_ = spec.neighbor_skin * spec.dx;
+  seed();
+  nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  computeForces();
+  last_dt_ = nextDt();
+  last_limit_ = nextDtLimit();
+  saveGood();
+}
+
+// Fluid on the lattice (i+1/2, j+1/2) dx; wall layers continue the lattice behind each wall so
+// that the wall surface lies exactly half a spacing from the first fluid row.
+void Simulation::seed() {
+  const double dx = spec_.dx;
+  const int nx = d_.nx, ny = d_.ny, nl = d_.wall_layers;
+  const bool wall_x = !box_.periodic[0], wall_y = !box_.periodic[1];
+
+  // Number density of the perfect lattice, so that mass = rho0 / sigma gives rho = rho0 at rest.
+  double sigma = 0;
+  const int reach = static_cast<int>(std::ceil(d_.support / dx)) + 1;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b) sigma += kernel_.w(dx * std::hypot(a, b));
+
+  std::vector<Vec2> fx, wx;
+  std::vector<std::uint8_t> wside;
+  std::vector<double> wdepth;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) fx.emplace_back((i + 0.5) * dx, (j + 0.5) * dx);
+
+  // Bottom and top walls (they also own the corners of a closed box).
+  if (wall_y) {
+    const int i0 = wall_x ? -nl : 0, i1 = wall_x ? nx + nl : nx;
+    for (int k = 0; k < nl; ++k)
+      for (int i = i0; i < i1; ++i) {
+        wx.emplace_back((i + 0.5) * dx, -(k + 0.5) * dx);
+        wside.push_back(kBottom);
+        wdepth.push_back((k + 0.5) * dx);
+        wx.emplace_back((i + 0.5) * dx, spec_.height + (k + 0.5) * dx);
+        wside.push_back(kTop);
+        wdepth.push_back((k + 0.5) * dx);
+      }
+  }
+  // Left and right walls.
+  if (wall_x) {
+    for (int k = 0; k < nl; ++k)
+      for (int j = 0; j < ny; ++j) {
+        wx.emplace_back(-(k + 0.5) * dx, (j + 0.5) * dx);
+        wside.push_back(kLeft);
+        wdepth.push_back((k + 0.5) * dx);
+        wx.emplace_back(spec_.length + (k + 0.5) * dx, (j + 0.5) * dx);
+        wside.push_back(kRight);
+        wdepth.push_back((k + 0.5) * dx);
+      }
+  }
+
+  // Fill the arrays: fluid first (all plasma for now), then walls.
+  const std::size_t nf = fx.size(), n = nf + wx.size();
+  p_.resize(n);
+  p_.n_fluid = nf;
+  const PhaseSpec& ph = spec_.plasma;
+  const double b = ph.density * d_.c0 * d_.c0 / 7.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool fluid = i < nf;
+    p_.x[i] = fluid ? fx[i] : wx[i - nf];
+    p_.kind[i] = fluid ? Kind::Plasma : Kind::Wall;
+    p_.rho0[i] = ph.density;
+    p_.rho[i] = ph.density;
+    p_.mass[i] = ph.density / sigma;
+    p_.mu[i] = ph.viscosity;
+    p_.eos_b[i] = b;
+    if (!fluid) p_.v[i] = wall_velocity_[wside[i - nf]];
+  }
+  p_.wall_side = std::move(wside);
+  p_.wall_depth = std::move(wdepth);
+}
+
+double Simulation::nextDt() const {
+  if (spec_.dt > 0) return spec_.dt;
+  return dtLimits(spec_, d_, vmax_).smallest();
+}
+
+DtLimit Simulation::nextDtLimit() const {
+  if (spec_.dt > 0) return DtLimit::Fixed;
+  return dtLimits(spec_, d_, vmax_).binding();
+}
+
+void Simulation::resetStageTimes() {
+  for (auto& s : stages_) s.seconds = 0, s.calls = 0;
+}
+
+void Simulation::computeForces() {
+  {
+    StageTimer tm(stages_[kNeighbors]);
+    if (nl_.needsRebuild(p_.x, box_, skin_)) nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  }
+  {
+    StageTimer tm(stages_[kDensity]);
+    densityStage();
+  }
+  {
+    StageTimer tm(stages_[kWallPressure]);
+    wallPressureStage();
+  }
+  {
+    StageTimer tm(stages_[kForces]);
+    forceStage();
+  }
+}
+
+// Number-density summation rho_i = m_i sum_j W_ij (Hu & Adams form; includes i itself and the
+// walls), the Tait pressure, and the normalisation kappa_i of the Morris viscous sum:
+// kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
+// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i.
+void Simulation::densityStage() {
+  const std::size_t nf = p_.n_fluid;
+  const double s2 = d_.support * d_.support;
+  const double w0 = kernel_.w(0.0);
+  const bool correct = spec_.viscous_correction;
+  const auto& nbr = nl_.nbr();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < nf; ++i) {
+    const Vec2 xi = p_.x[i];
+    double sum_w = w0, sum_gr2 = 0;
+    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const Vec2 d = box_.separation(xi, p_.x[j]);
+      const double r2 = d.squaredNorm();
+      if (r2 >= s2) continue;
+      const double r = std::sqrt(r2);
+      sum_w += kernel_.w(r);
+      sum_gr2 += kernel_.gradFactor(r) * r2 * r2 / (r2 + eta2_);
+    }
+    p_.rho[i] = p_.mass[i] * sum_w;
+    p_.kappa[i] = correct && sum_gr2 < 0 ? -2.0 * sum_w / sum_gr2 : 1.0;
+    p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
+  }
+}
+
+// Wall pressure as the kernel-weighted average of the neighbouring fluid pressure (Adami et al.
+// 2012 without the hydrostatic term: our body forces drive the flow, they are not balanced by a
+// pressure gradient). The wall density follows from the inverse Tait law.
+void Simulation::wallPressureStage() {
+  const std::size_t nf = p_.n_fluid, n = p_.size();
+  const double s2 = d_.support * d_.support;
+  const auto& nbr = nl_.nbr();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = nf; i < n; ++i) {
+    const Vec2 xi = p_.x[i];
+    double sum_w = 0, sum_pw = 0;
+    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const double r2 = box_.separation(xi, p_.x[j]).squaredNorm();
+      if (r2 >= s2) continue;
+      const double w = kernel_.w(std::sqrt(r2));
+      sum_w += w;
+      sum_pw += p_.p[j] * w;
+    }
+    p_.p[i] = sum_w > 0 ? sum_pw / sum_w : 0.0;
+    p_.rho[i] = taitDensity(p_.p[i], p_.rho0[i], p_.eos_b[i]);
+  }
+}
+
+// Distance of particle i from the surface of wall `side`, floored at half a spacing (where the
+// first fluid row starts) so the extrapolated wall velocity stays bounded.
+double Simulation::wallDistance(std::size_t i, int side) const {
+  const Vec2& x = p_.x[i];
+  double d = 0;
+  switch (side) {
+    case kLeft: d = x.x(); break;
+    case kRight: d = spec_.length - x.x(); break;
+    case kBottom: d = x.y(); break;
+    default: d = spec_.height - x.y(); break;
+  }
+  return std::max(d, 0.5 * spec_.dx);
+}
+
+// Momentum (paper Eq. 5, corrected as in model.md §2):
+//   dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
+//             + sum_j m_j (mu_i + mu_j) G_ij kappa_ij / (rho_i rho_j) v_ij + f_i,
+// G_ij = r_ij . grad_i W_ij / (r_ij^2 + eta^2), kappa_ij = (kappa_i + kappa_j)/2.
+// A wall neighbour j takes the velocity extrapolated through the wall surface (Morris et al.
+// 1997): v_j = v_w - (d_j / d_i)(v_i - v_w), which makes the wall no-slip at its surface to
+// second order.
+inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const {
+  const std::size_t nf = p_.n_fluid;
+  const double f = kernel_.gradFactor(std::sqrt(r2));
+  const double rhoi = p_.rho[i], rhoj = p_.rho[j], mj = p_.mass[j];
+  const Vec2& vi = p_.v[i];
+  PairAccel out;
+  // Symmetric pressure term.
+  out.pressure = -mj * (p_.p[i] / (rhoi * rhoi) + p_.p[j] / (rhoj * rhoj)) * f * d;
+  // Morris viscous term, with the mirrored velocity for wall neighbours.
+  Vec2 vj;
+  double muj, kappa;
+  if (j < nf) {
+    vj = p_.v[j];
+    muj = p_.mu[j];
+    kappa = 0.5 * (p_.kappa[i] + p_.kappa[j]);
+  } else {
+    const std::size_t w = j - nf;
+    const int side = p_.wall_side[w];
+    const Vec2& vw = wall_velocity_[side];
+    vj = vw - (p_.wall_depth[w] / wallDistance(i, side)) * (vi - vw);
+    muj = p_.mu[i];
+    kappa = p_.kappa[i];
+  }
+  const double g = r2 * f / (r2 + eta2_);
+  out.viscous = (mj * (p_.mu[i] + muj) * g * kappa / (rhoi * rhoj)) * (vi - vj);
+  return out;
+}
+
+void Simulation::forceStage() {
+  const std::size_t nf = p_.n_fluid;
+  const double s2 = d_.support * d_.support;
+  const auto& nbr = nl_.nbr();
+  const Vec2 body = spec_.body_force;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < nf; ++i) {
+    const Vec2 xi = p_.x[i];
+    Vec2 acc = Vec2::Zero();
+    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const Vec2 d = box_.separation(xi, p_.x[j]);
+      const double r2 = d.squaredNorm();
+      if (r2 >= s2) continue;
+      const PairAccel pa = pairAccel(i, j, d, r2);
+      acc += pa.pressure + pa.viscous;
+    }
+    if (p_.kind[i] == Kind::Plasma) acc += body;
+    p_.a[i] = acc;
+  }
+}
+
+bool Simulation::step(double dt) {
+  if (failure_) return false;
+  if (dt <= 0) dt = nextDt();
+  last_limit_ = nextDtLimit();
+  last_dt_ = dt;
+  const std::size_t nf = p_.n_fluid, n = p_.size();
+
+  // Kick-drift: v(n+1/2) = v(n) + dt/2 a(n); x(n+1) = x(n) + dt v(n+1/2). Walls move rigidly.
+  {
+    StageTimer tm(stages_[kKickDrift]);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i < nf) p_.v[i] += 0.5 * dt * p_.a[i];
+      p_.x[i] += dt * p_.v[i];
+      box_.wrap(p_.x[i]);
+    }
+  }
+
+  computeForces();
+
+  // Kick: v(n+1) = v(n+1/2) + dt/2 a(n+1).
+  {
+    StageTimer tm(stages_[kKick]);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < nf; ++i) p_.v[i] += 0.5 * dt * p_.a[i];
+    vmax_ = 0;
+    for (std::size_t i = 0; i < nf; ++i) vmax_ = std::max(vmax_, p_.v[i].squaredNorm());
+    vmax_ = std::sqrt(vmax_);
+  }
+
+  t_ += dt;
+  ++step_;
+
+  // Health check every check_interval steps.
+  if (step_ % static_cast<std::uint64_t>(spec_.check_interval) == 0) {
+    StageTimer tm(stages_[kHealth]);
+    if (!healthStage()) return false;
+    saveGood();
+  }
+  return true;
+}
+
+bool Simulation::advanceTo(double t_target) {
+  while (t_ < t_target && !failure_) {
+    double dt = nextDt();
+    // Shorten the step that would overshoot; avoid a sliver step by splitting the last two.
+    const double left = t_target - t_;
+    if (dt >= left) dt = left;
+    else if (dt > 0.5 * left) dt = 0.5 * left;
+    if (!step(dt)) return false;
+    if (t_target - t_ < 1e-12 * t_target) t_ = t_target;
+  }
+  return !failure_;
+}
+
+// Watchdog: non-finite values, fluid outside the domain, density deviation past the threshold.
+bool Simulation::healthStage() {
+  const std::size_t nf = p_.n_fluid;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const Vec2& x = p_.x[i];
+    if (!x.allFinite() || !p_.v[i].allFinite() || !p_.a[i].allFinite() ||
+        !std::isfinite(p_.rho[i])) {
+      failure_ = describe(i, "non-finite state");
+      return false;
+    }
+    bool outside = false;
+    if (!box_.periodic[0]) outside |= x.x() < 0 || x.x() > spec_.length;
+    if (!box_.periodic[1]) outside |= x.y() < 0 || x.y() > spec_.height;
+    if (outside) {
+      failure_ = describe(i, "left the domain");
+      return false;
+    }
+    if (std::abs(p_.rho[i] / p_.rho0[i] - 1.0) > spec_.max_density_deviation) {
+      failure_ = describe(i, "density deviation");
+      return false;
+    }
+  }
+  return true;
+}
+
+// Evaluate each force term on particle i alone, to name the largest in a failure report.
+Failure Simulation::describe(std::size_t i, const std::string& reason) const {
+  Failure f;
+  f.reason = reason;
+  f.kind = p_.kind[i];
+  f.index = i;
+  f.x = p_.x[i];
+  f.step = step_;
+  f.t = t_;
+  const double s2 = d_.support * d_.support;
+  Vec2 pres = Vec2::Zero(), visc = Vec2::Zero();
+  for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+    const std::uint32_t j = nl_.nbr()[k];
+    const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
+    const double r2 = d.squaredNorm();
+    if (r2 >= s2) continue;
+    const PairAccel pa = pairAccel(i, j, d, r2);
+    pres += pa.pressure;
+    visc += pa.viscous;
+  }
+  const Vec2 body = p_.kind[i] == Kind::Plasma ? spec_.body_force : Vec2::Zero();
+  // A non-finite term counts as the largest.
+  auto size = [](const Vec2& a) { return a.allFinite() ? a.norm() : HUGE_VAL; };
+  const std::pair<const char*, double> terms[] = {
+      {"pressure", size(pres)}, {"viscous", size(visc)}, {"body_force", size(body)}};
+  const auto* best = std::max_element(std::begin(terms), std::end(terms),
+                                      [](auto& a, auto& b) { return a.second < b.second; });
+  f.largest_term = best->first;
+  f.largest_term_value = best->second;
+  return f;
+}
+
+void Simulation::saveGood() {
+  last_good_.step = step_;
+  last_good_.t = t_;
+  last_good_.x = p_.x;
+  last_good_.v = p_.v;
+  last_good_.rho = p_.rho;
+  last_good_.p = p_.p;
+}
+
+// Diagnostics summed in fixed blocks so the result does not depend on the thread count.
+GlobalDiagnostics Simulation::diagnostics() const {
+  GlobalDiagnostics g;
+  g.step = step_;
+  g.t = t_;
+  g.dt = last_dt_;
+  g.binding = last_limit_;
+  g.max_speed = vmax_;
+  const std::size_t nf = p_.n_fluid;
+  g.kinetic_energy = blockSum(nf, [&](std::size_t i) {
+    return 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
+  });
+  g.flow_rate = blockSum(nf, [&](std::size_t i) {
+    return p_.mass[i] / p_.rho[i] * p_.v[i].x();
+  }) / spec_.length;
+  for (std::size_t i = 0; i < nf; ++i)
+    g.max_density_deviation =
+        std::max(g.max_density_deviation, std::abs(p_.rho[i] / p_.rho0[i] - 1.0));
+  return g;
+}
+
+}  // namespace rbcflow

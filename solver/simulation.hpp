@@ -1,0 +1,128 @@
+// Simulation: owns the particles of one scene and advances them in time.
+// step() runs named, timed stages in a fixed order (see ARCHITECTURE.md):
+//   kick_drift -> neighbors -> density -> wall_pressure -> forces -> kick -> health
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/box.hpp"
+#include "solver/derived.hpp"
+#include "solver/kernel.hpp"
+#include "solver/neighbor_list.hpp"
+#include "solver/particles.hpp"
+#include "solver/scene_spec.hpp"
+
+namespace rbcflow {
+
+// Wall-clock time spent in one stage of step().
+struct StageTime {
+  const char* name;
+  double seconds = 0;
+  std::uint64_t calls = 0;
+};
+
+// Global diagnostics of one instant (model.md §5, last paragraph).
+struct GlobalDiagnostics {
+  std::uint64_t step = 0;
+  double t = 0;                      // simulated time [s]
+  double dt = 0;                     // last time step [s]
+  DtLimit binding = DtLimit::Fixed;  // limit that set dt
+  double kinetic_energy = 0;         // per unit depth [J/m]
+  double max_density_deviation = 0;  // max |rho/rho0 - 1| over fluid [-]
+  double flow_rate = 0;              // mean volumetric flux per unit depth in x [m^2/s]
+  double max_speed = 0;              // [m/s]
+};
+
+// Why a run stopped on its own: which particle, where, when, and the largest force term on it.
+struct Failure {
+  std::string reason;        // "non-finite state", "left the domain", "density deviation"
+  Kind kind = Kind::Plasma;
+  std::size_t index = 0;
+  Vec2 x{0, 0};
+  std::uint64_t step = 0;
+  double t = 0;
+  std::string largest_term;  // "pressure", "viscous", "body_force"
+  double largest_term_value = 0;  // |acceleration| of that term [m/s^2]
+  std::string message() const;
+};
+
+// The fluid terms of one pair interaction, as accelerations of particle i [m/s^2].
+struct PairAccel {
+  Vec2 pressure;
+  Vec2 viscous;
+};
+
+// The state kept at the last health check that passed.
+struct SavedState {
+  std::uint64_t step = 0;
+  double t = 0;
+  std::vector<Vec2> x, v;
+  std::vector<double> rho, p;
+};
+
+class Simulation {
+ public:
+  // `spec` must have passed checkScene().
+  explicit Simulation(const SceneSpec& spec);
+
+  // Advance one step of size dt (<= 0: the current stability limit). False after a failure.
+  bool step(double dt = 0);
+  // Step until t reaches t_target exactly (last step shortened), or a failure.
+  bool advanceTo(double t_target);
+
+  double time() const { return t_; }
+  std::uint64_t stepCount() const { return step_; }
+  double nextDt() const;  // time step the next step() would take
+  DtLimit nextDtLimit() const;
+
+  GlobalDiagnostics diagnostics() const;
+  const std::optional<Failure>& failure() const { return failure_; }
+  const SavedState& lastGood() const { return last_good_; }
+
+  const Particles& particles() const { return p_; }
+  const SceneSpec& spec() const { return spec_; }
+  const Derived& derived() const { return d_; }
+  const Box& box() const { return box_; }
+  const NeighborList& neighbors() const { return nl_; }
+
+  const std::vector<StageTime>& stageTimes() const { return stages_; }
+  void resetStageTimes();
+
+ private:
+  void seed();
+  void computeForces();  // neighbors (if needed), density, wall pressure, forces
+  void densityStage();
+  void wallPressureStage();
+  void forceStage();
+  bool healthStage();
+  void saveGood();
+  Failure describe(std::size_t i, const std::string& reason) const;
+  double wallDistance(std::size_t i, int side) const;
+  PairAccel pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const;
+
+  SceneSpec spec_;
+  Derived d_;
+  Box box_;
+  CubicSpline2D kernel_;
+  Particles p_;
+  NeighborList nl_;
+  std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
+  double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
+  double skin_ = 0;                      // Verlet skin [m]
+
+  double t_ = 0;
+  std::uint64_t step_ = 0;
+  double last_dt_ = 0;
+  DtLimit last_limit_ = DtLimit::Fixed;
+  double vmax_ = 0;  // largest fluid speed after the last step [m/s]
+
+  std::optional<Failure> failure_;
+  SavedState last_good_;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace rbcflow

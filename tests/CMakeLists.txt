@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(rbcflow_tests
+  test_scene.cpp
+)
+target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
+target_compile_definitions(rbcflow_tests PRIVATE
+  RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60)
