@@ -22,6 +22,8 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.
+add_compile_options(-fno-math-errno)
 if(RBCFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -1,10 +1,16 @@
 # The solver library: physics, scene model, diagnostics, HDF5 I/O. No VTK, OpenGL or ImGui here.
 add_library(rbcflow_solver
+  analytic.cpp
   derived.cpp
+  h5_output.cpp
+  neighbor_list.cpp
   scene_params.cpp
   scene_parse.cpp
   scene_check.cpp
   scene_write.cpp
+  simulation.cpp
+  validation.cpp
+  scene_reference.cpp
 )
 target_include_directories(rbcflow_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_solver PUBLIC

@@ -1,6 +1,8 @@
 // The simulation box: extents, which axes are periodic, and the minimum-image convention.
 #pragma once
 
+#include <cmath>
+
 #include "solver/types.hpp"
 
 namespace rbcflow {
@@ -27,8 +29,22 @@ struct Box {
       if (!periodic[k]) continue;
       if (x[k] >= size[k]) x[k] -= size[k];
       else if (x[k] < 0) x[k] += size[k];
+      // A particle that jumped more than a period (only after a blow-up) is still put back.
+      if (x[k] < 0 || x[k] >= size[k]) x[k] -= size[k] * std::floor(x[k] / size[k]);
     }
   }
+};
+
+// Branch-free minimum image for vector loops: a non-periodic axis never wraps.
+struct MinImage {
+  double lx, hx, ly, hy;  // period and half period per axis [m]; half = inf when not periodic
+  explicit MinImage(const Box& b)
+      : lx(b.size.x()),
+        hx(b.periodic[0] ? 0.5 * b.size.x() : HUGE_VAL),
+        ly(b.size.y()),
+        hy(b.periodic[1] ? 0.5 * b.size.y() : HUGE_VAL) {}
+  double x(double d) const { return d > hx ? d - lx : (d < -hx ? d + lx : d); }
+  double y(double d) const { return d > hy ? d - ly : (d < -hy ? d + ly : d); }
 };
 
 }  // namespace rbcflow

@@ -51,3 +51,18 @@ struct CubicSpline2D {
 };
 
 }  // namespace rbcflow
+
+namespace rbcflow {
+
+// Branch-free kernel shape for vector loops, in units of the normalisation:
+// W = sigma * w, (1/r) dW/dr = sigma/h^2 * f, both zero for q >= 2.
+inline void cubicSplineShape(double q, double& w, double& f) {
+  const double q2 = q * q, t = 2.0 - q;
+  const double q_out = q > 1.0 ? q : 1.0;  // keeps the unused branch finite at q = 0
+  const double w_in = 2.0 / 3.0 - q2 + 0.5 * q2 * q, f_in = -2.0 + 1.5 * q;
+  const double w_out = t * t * t * (1.0 / 6.0), f_out = -0.5 * t * t / q_out;
+  w = q < 1.0 ? w_in : (q < 2.0 ? w_out : 0.0);
+  f = q < 1.0 ? f_in : (q < 2.0 ? f_out : 0.0);
+}
+
+}  // namespace rbcflow

@@ -99,12 +99,16 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
   }
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
   nbr_.resize(offsets_[n]);
+  wall_begin_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t* out = nbr_.data() + offsets_[i];
     forEachNeighbor(i, [&](std::uint32_t j) { *out++ = j; });
     // Ascending order: better memory locality in the pair loops, independent of the grid.
     std::sort(nbr_.data() + offsets_[i], out);
+    wall_begin_[i] = static_cast<std::uint32_t>(
+        std::lower_bound(nbr_.data() + offsets_[i], out, static_cast<std::uint32_t>(n_fluid)) -
+        nbr_.data());
   }
 
   x_at_build_ = x;

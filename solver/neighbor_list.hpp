@@ -22,6 +22,8 @@ class NeighborList {
   // Neighbours of particle i: nbr()[begin(i) .. end(i)), in a fixed, thread-independent order.
   std::uint32_t begin(std::size_t i) const { return offsets_[i]; }
   std::uint32_t end(std::size_t i) const { return offsets_[i + 1]; }
+  // First wall neighbour of i: lists are sorted, and walls come after every fluid particle.
+  std::uint32_t wallBegin(std::size_t i) const { return wall_begin_[i]; }
   const std::vector<std::uint32_t>& nbr() const { return nbr_; }
 
   std::size_t builds() const { return builds_; }
@@ -30,6 +32,7 @@ class NeighborList {
  private:
   std::vector<std::uint32_t> offsets_;  // (n + 1)
   std::vector<std::uint32_t> nbr_;      // concatenated lists
+  std::vector<std::uint32_t> wall_begin_;  // (n) start of the wall part of each list
   std::vector<Vec2> x_at_build_;        // positions at the last build [m]
   std::size_t builds_ = 0;
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "solver/eos.hpp"
 #include "solver/reduce.hpp"
 
 namespace rbcflow {
@@ -27,18 +28,6 @@ class StageTimer {
   StageTime& s_;
   std::chrono::steady_clock::time_point t0_;
 };
-
-// Tait equation of state (paper Eq. 7): p = B ((rho/rho0)^7 - 1).
-inline double taitPressure(double rho, double rho0, double b) {
-  const double r = rho / rho0;
-  const double r2 = r * r, r4 = r2 * r2;
-  return b * (r4 * r2 * r - 1.0);
-}
-
-// Inverse of the Tait law, for wall particles whose pressure is extrapolated.
-inline double taitDensity(double p, double rho0, double b) {
-  return rho0 * std::pow(std::max(1.0 + p / b, 1e-6), 1.0 / 7.0);
-}
 
 }  // namespace
 
@@ -145,6 +134,11 @@ DtLimit Simulation::nextDtLimit() const {
   return dtLimits(spec_, d_, vmax_).binding();
 }
 
+void Simulation::refresh() {
+  nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  computeForces();
+}
+
 void Simulation::resetStageTimes() {
   for (auto& s : stages_) s.seconds = 0, s.calls = 0;
 }
@@ -174,23 +168,29 @@ void Simulation::computeForces() {
 // lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i.
 void Simulation::densityStage() {
   const std::size_t nf = p_.n_fluid;
-  const double s2 = d_.support * d_.support;
-  const double w0 = kernel_.w(0.0);
+  const double ih2 = kernel_.inv_h * kernel_.inv_h;
+  const double eta2 = eta2_;
   const bool correct = spec_.viscous_correction;
-  const auto& nbr = nl_.nbr();
+  const std::uint32_t* nbr = nl_.nbr().data();
+  const double* X = p_.x.data()->data();
+  const MinImage mi(box_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < nf; ++i) {
-    const Vec2 xi = p_.x[i];
-    double sum_w = w0, sum_gr2 = 0;
-    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+    const double xi = X[2 * i], yi = X[2 * i + 1];
+    double sum_w = 2.0 / 3.0, sum_gr2 = 0;  // sum_w starts with i itself, w(0) = 2/3
+    const std::uint32_t kb = nl_.begin(i), ke = nl_.end(i);
+#pragma omp simd reduction(+ : sum_w, sum_gr2)
+    for (std::uint32_t k = kb; k < ke; ++k) {
       const std::uint32_t j = nbr[k];
-      const Vec2 d = box_.separation(xi, p_.x[j]);
-      const double r2 = d.squaredNorm();
-      if (r2 >= s2) continue;
-      const double r = std::sqrt(r2);
-      sum_w += kernel_.w(r);
-      sum_gr2 += kernel_.gradFactor(r) * r2 * r2 / (r2 + eta2_);
+      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
+      const double r2 = dx * dx + dy * dy;
+      double w, f;
+      cubicSplineShape(std::sqrt(r2 * ih2), w, f);
+      sum_w += w;
+      sum_gr2 += f * r2 * r2 / (r2 + eta2);
     }
+    sum_w *= kernel_.sigma;
+    sum_gr2 *= kernel_.sigma * ih2;
     p_.rho[i] = p_.mass[i] * sum_w;
     p_.kappa[i] = correct && sum_gr2 < 0 ? -2.0 * sum_w / sum_gr2 : 1.0;
     p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
@@ -271,17 +271,52 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
 }
 
 void Simulation::forceStage() {
-  const std::size_t nf = p_.n_fluid;
-  const double s2 = d_.support * d_.support;
-  const auto& nbr = nl_.nbr();
+  const std::size_t nf = p_.n_fluid, n = p_.size();
+  const double ih2 = kernel_.inv_h * kernel_.inv_h, fscale = kernel_.sigma * ih2;
+  const double s2 = d_.support * d_.support, eta2 = eta2_;
   const Vec2 body = spec_.body_force;
+
+  // Per-particle factors of the pair terms: p/rho^2 and the volume m/rho.
+  pr_.resize(n);
+  vol_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    pr_[i] = p_.p[i] / (p_.rho[i] * p_.rho[i]);
+    vol_[i] = p_.mass[i] / p_.rho[i];
+  }
+
+  const std::uint32_t* nbr = nl_.nbr().data();
+  const double* X = p_.x.data()->data();
+  const double* V = p_.v.data()->data();
+  const double *pr = pr_.data(), *vol = vol_.data(), *mass = p_.mass.data();
+  const double *mu = p_.mu.data(), *kap = p_.kappa.data();
+  const MinImage mi(box_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < nf; ++i) {
-    const Vec2 xi = p_.x[i];
-    Vec2 acc = Vec2::Zero();
-    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+    const double xi = X[2 * i], yi = X[2 * i + 1], vxi = V[2 * i], vyi = V[2 * i + 1];
+    const double pri = pr[i], mui = mu[i], ki = kap[i], rhoi = p_.rho[i];
+    double apx = 0, apy = 0, avx = 0, avy = 0;
+    // Fluid neighbours: the vectorised part.
+    const std::uint32_t kb = nl_.begin(i), kw = nl_.wallBegin(i), ke = nl_.end(i);
+#pragma omp simd reduction(+ : apx, apy, avx, avy)
+    for (std::uint32_t k = kb; k < kw; ++k) {
       const std::uint32_t j = nbr[k];
-      const Vec2 d = box_.separation(xi, p_.x[j]);
+      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
+      const double r2 = dx * dx + dy * dy;
+      double w, f;
+      cubicSplineShape(std::sqrt(r2 * ih2), w, f);
+      const double cp = mass[j] * (pri + pr[j]) * f;
+      apx -= cp * dx;
+      apy -= cp * dy;
+      const double cv = vol[j] * (mui + mu[j]) * 0.5 * (ki + kap[j]) * f * r2 / (r2 + eta2);
+      avx += cv * (vxi - V[2 * j]);
+      avy += cv * (vyi - V[2 * j + 1]);
+    }
+    Vec2 acc = fscale * Vec2(apx, apy) + (fscale / rhoi) * Vec2(avx, avy);
+    // Wall neighbours: the mirrored velocity of pairAccel.
+    for (std::uint32_t k = kw; k < ke; ++k) {
+      const std::uint32_t j = nbr[k];
+      const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
       const double r2 = d.squaredNorm();
       if (r2 >= s2) continue;
       const PairAccel pa = pairAccel(i, j, d, r2);
@@ -334,16 +369,20 @@ bool Simulation::step(double dt) {
   return true;
 }
 
+bool Simulation::stepToward(double t_target) {
+  double dt = nextDt();
+  // Shorten the step that would overshoot; split the last two to avoid a sliver step.
+  const double left = t_target - t_;
+  if (dt >= left) dt = left;
+  else if (dt > 0.5 * left) dt = 0.5 * left;
+  if (!step(dt)) return false;
+  if (std::abs(t_target - t_) < 1e-12 * std::abs(t_target)) t_ = t_target;
+  return true;
+}
+
 bool Simulation::advanceTo(double t_target) {
-  while (t_ < t_target && !failure_) {
-    double dt = nextDt();
-    // Shorten the step that would overshoot; avoid a sliver step by splitting the last two.
-    const double left = t_target - t_;
-    if (dt >= left) dt = left;
-    else if (dt > 0.5 * left) dt = 0.5 * left;
-    if (!step(dt)) return false;
-    if (t_target - t_ < 1e-12 * t_target) t_ = t_target;
-  }
+  while (t_ < t_target)
+    if (!stepToward(t_target)) return false;
   return !failure_;
 }
 
@@ -355,6 +394,11 @@ bool Simulation::healthStage() {
     if (!x.allFinite() || !p_.v[i].allFinite() || !p_.a[i].allFinite() ||
         !std::isfinite(p_.rho[i])) {
       failure_ = describe(i, "non-finite state");
+      return false;
+    }
+    // A particle crossing more than h/2 per step means the integration has become unstable.
+    if (p_.v[i].norm() * last_dt_ > 0.5 * d_.h) {
+      failure_ = describe(i, "moved more than h/2 in one step");
       return false;
     }
     bool outside = false;
@@ -381,13 +425,14 @@ Failure Simulation::describe(std::size_t i, const std::string& reason) const {
   f.x = p_.x[i];
   f.step = step_;
   f.t = t_;
+  // Brute force over all particles: after a blow-up the neighbour lists may be stale.
   const double s2 = d_.support * d_.support;
   Vec2 pres = Vec2::Zero(), visc = Vec2::Zero();
-  for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
-    const std::uint32_t j = nl_.nbr()[k];
+  for (std::uint32_t j = 0; j < p_.size(); ++j) {
+    if (j == i) continue;
     const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
     const double r2 = d.squaredNorm();
-    if (r2 >= s2) continue;
+    if (!(r2 < s2)) continue;
     const PairAccel pa = pairAccel(i, j, d, r2);
     pres += pa.pressure;
     visc += pa.viscous;

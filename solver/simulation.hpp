@@ -71,7 +71,9 @@ class Simulation {
 
   // Advance one step of size dt (<= 0: the current stability limit). False after a failure.
   bool step(double dt = 0);
-  // Step until t reaches t_target exactly (last step shortened), or a failure.
+  // One step that does not pass t_target (landing on it exactly when it is near). False on failure.
+  bool stepToward(double t_target);
+  // Step until t reaches t_target exactly, or a failure.
   bool advanceTo(double t_target);
 
   double time() const { return t_; }
@@ -84,6 +86,10 @@ class Simulation {
   const SavedState& lastGood() const { return last_good_; }
 
   const Particles& particles() const { return p_; }
+  // Direct access to the state, for tests and tools: call refresh() after editing it.
+  Particles& state() { return p_; }
+  // Rebuild the neighbour lists and recompute density, pressure and forces from the state.
+  void refresh();
   const SceneSpec& spec() const { return spec_; }
   const Derived& derived() const { return d_; }
   const Box& box() const { return box_; }
@@ -111,6 +117,7 @@ class Simulation {
   Particles p_;
   NeighborList nl_;
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
+  std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]
 

@@ -2,7 +2,12 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(rbcflow_tests
+  test_eos.cpp
+  test_h5_output.cpp
+  test_kernel.cpp
+  test_neighbors.cpp
   test_scene.cpp
+  test_simulation.cpp
 )
 target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE

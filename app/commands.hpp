@@ -1,0 +1,42 @@
+// The subcommands of `rbcflow`. Each returns the process exit code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace rbcflow::app {
+
+// Exit codes shared by every command.
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;      // I/O or other runtime error
+constexpr int kExitBadInput = 2;     // the scene or the command line is wrong
+constexpr int kExitNumerical = 3;    // the run diverged (health watchdog)
+constexpr int kExitInterrupted = 130;  // Ctrl-C: stopped cleanly, files closed
+
+struct RunOptions {
+  std::string scene;
+  std::string out;  // empty: out/<scene file stem>
+  std::vector<std::string> overrides;
+  int threads = 0;  // 0: OpenMP default
+};
+int runCommand(const RunOptions& o);
+
+int checkCommand(const std::string& scene, const std::vector<std::string>& overrides);
+
+struct ValidateOptions {
+  std::string which = "all";  // poiseuille | couette | all
+  bool json = false;
+  std::vector<int> resolutions = {20, 40, 80};
+};
+int validateCommand(const ValidateOptions& o);
+
+struct BenchOptions {
+  bool json = false;
+  int steps = 1000;
+  std::vector<int> threads = {1, 2};
+};
+int benchCommand(const BenchOptions& o);
+
+int keysCommand();
+
+}  // namespace rbcflow::app

@@ -1,0 +1,63 @@
+// rbcflow: the command line. Subcommands: run, check, validate, bench, keys.
+#include <CLI/CLI.hpp>
+
+#include "app/commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace rbcflow::app;
+  CLI::App cli{"rbcflow: 2D SPH-DEM simulation of red blood cells in capillaries"};
+  cli.require_subcommand(1);
+  cli.set_version_flag("--version", "rbcflow 0.1.0");
+
+  RunOptions run;
+  auto* c_run = cli.add_subcommand("run", "Run a scene; writes scene.resolved.toml and diagnostics.h5");
+  c_run->add_option("scene", run.scene, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  c_run->add_option("--out", run.out, "Output folder (default: out/<scene name>)");
+  c_run->add_option("--set", run.overrides, "Override a scene key: key.path=value (repeatable)");
+  c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
+
+  std::string check_scene;
+  std::vector<std::string> check_overrides;
+  auto* c_check = cli.add_subcommand("check", "Parse and check a scene without running it");
+  c_check->add_option("scene", check_scene, "Scene file (TOML)")->required();
+  c_check->add_option("--set", check_overrides, "Override a scene key: key.path=value");
+
+  ValidateOptions val;
+  auto* c_val = cli.add_subcommand(
+      "validate", "Compare Poiseuille and Couette flow with the series solutions (model.md §6)");
+  c_val->add_option("case", val.which, "poiseuille, couette or all")
+      ->check(CLI::IsMember({"poiseuille", "couette", "all"}));
+  c_val->add_flag("--json", val.json, "One JSON object per line");
+  c_val->add_option("--resolutions", val.resolutions, "Particles across the gap")
+      ->check(CLI::Range(4, 400));
+
+  BenchOptions bench;
+  auto* c_bench = cli.add_subcommand(
+      "bench", "Time a periodic Poiseuille channel of 12,800 fluid particles on 1 and 2 threads");
+  c_bench->add_flag("--json", bench.json, "One JSON object per thread count");
+  c_bench->add_option("--steps", bench.steps, "Steps per measurement")->check(CLI::Range(10, 1000000));
+  c_bench->add_option("--threads", bench.threads, "Thread counts to measure")
+      ->check(CLI::PositiveNumber);
+
+  auto* c_keys = cli.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = cli.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+
+  try {
+    if (*c_run) return runCommand(run);
+    if (*c_check) return checkCommand(check_scene, check_overrides);
+    if (*c_val) return validateCommand(val);
+    if (*c_bench) return benchCommand(bench);
+    if (*c_keys) return keysCommand();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitBadInput;
+}

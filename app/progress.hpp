@@ -1,0 +1,29 @@
+// Progress reporting: a live line on a terminal, plain lines otherwise.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+
+namespace rbcflow::app {
+
+class Progress {
+ public:
+  explicit Progress(double t_end, std::FILE* out = stderr);
+  // Called after every step; prints at most a few times per second (every 10 % when not a tty).
+  void update(double t, std::uint64_t step);
+  // Ends the live line.
+  void finish(double t, std::uint64_t step);
+
+ private:
+  void print(double t, std::uint64_t step, bool final);
+  double t_end_;
+  std::FILE* out_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_, last_;
+  std::uint64_t last_step_ = 0;
+  double last_t_print_ = 0;
+  int next_decile_ = 1;
+};
+
+}  // namespace rbcflow::app

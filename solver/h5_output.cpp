@@ -1,0 +1,176 @@
+#include "solver/h5_output.hpp"
+
+#include <H5Cpp.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <vector>
+
+namespace rbcflow {
+
+namespace {
+
+void setStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
+  H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  a.write(type, value.empty() ? std::string(" ") : value);
+}
+
+// One extendible 1D series with a unit attribute.
+struct Series {
+  H5::DataSet ds;
+  H5::PredType type = H5::PredType::NATIVE_DOUBLE;
+};
+
+Series makeSeries(H5::Group& g, const std::string& name, const H5::PredType& type,
+                  const std::string& unit, const std::string& doc) {
+  hsize_t dims[1] = {0}, maxdims[1] = {H5S_UNLIMITED}, chunk[1] = {256};
+  H5::DataSpace space(1, dims, maxdims);
+  H5::DSetCreatPropList plist;
+  plist.setChunk(1, chunk);
+  Series s{g.createDataSet(name, type, space, plist), type};
+  setStringAttr(s.ds, "unit", unit);
+  setStringAttr(s.ds, "description", doc);
+  return s;
+}
+
+template <class T>
+void appendValue(Series& s, hsize_t n, T value) {
+  hsize_t size[1] = {n + 1};
+  s.ds.extend(size);
+  H5::DataSpace file = s.ds.getSpace();
+  hsize_t start[1] = {n}, count[1] = {1};
+  file.selectHyperslab(H5S_SELECT_SET, count, start);
+  H5::DataSpace mem(1, count);
+  s.ds.write(&value, s.type, mem, file);
+}
+
+}  // namespace
+
+struct DiagnosticsFile::Impl {
+  std::string path, part;
+  H5::H5File file;
+  H5::Group global;
+  Series step, t, dt, binding, ke, rho_dev, flow, vmax;
+  hsize_t rows = 0;
+};
+
+DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene)
+    : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.path = path;
+  m.part = path + ".part";
+  try {
+    H5::Exception::dontPrint();
+    m.file = H5::H5File(m.part, H5F_ACC_TRUNC);
+    setStringAttr(m.file, "scene", resolved_scene);
+    setStringAttr(m.file, "status", "running");
+    m.global = m.file.createGroup("/global");
+    const auto D = H5::PredType::NATIVE_DOUBLE;
+    m.step = makeSeries(m.global, "step", H5::PredType::NATIVE_UINT64, "-", "step number");
+    m.t = makeSeries(m.global, "t", D, "s", "simulated time");
+    m.dt = makeSeries(m.global, "dt", D, "s", "last time step");
+    m.binding = makeSeries(m.global, "binding_limit", H5::PredType::NATIVE_INT, "-",
+                           "limit that set dt: 0 fixed, 1 acoustic, 2 viscous, 3 body_force");
+    m.ke = makeSeries(m.global, "kinetic_energy", D, "J/m", "fluid kinetic energy per unit depth");
+    m.rho_dev = makeSeries(m.global, "max_density_deviation", D, "-", "max |rho/rho0 - 1|");
+    m.flow = makeSeries(m.global, "flow_rate", D, "m^2/s",
+                        "mean x-flux per unit depth, sum V_i u_i / L");
+    m.vmax = makeSeries(m.global, "max_speed", D, "m/s", "largest fluid speed");
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(m.part + ": cannot create HDF5 file (" + e.getDetailMsg() + ")");
+  }
+}
+
+DiagnosticsFile::~DiagnosticsFile() {
+  if (impl_ && impl_->file.getId() >= 0) {
+    try {
+      close("incomplete");
+    } catch (...) {
+    }
+  }
+}
+
+void DiagnosticsFile::append(const GlobalDiagnostics& g) {
+  auto& m = *impl_;
+  try {
+    appendValue(m.step, m.rows, static_cast<std::uint64_t>(g.step));
+    appendValue(m.t, m.rows, g.t);
+    appendValue(m.dt, m.rows, g.dt);
+    appendValue(m.binding, m.rows, static_cast<int>(g.binding));
+    appendValue(m.ke, m.rows, g.kinetic_energy);
+    appendValue(m.rho_dev, m.rows, g.max_density_deviation);
+    appendValue(m.flow, m.rows, g.flow_rate);
+    appendValue(m.vmax, m.rows, g.max_speed);
+    ++m.rows;
+    m.file.flush(H5F_SCOPE_GLOBAL);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(m.part + ": cannot write diagnostics (" + e.getDetailMsg() + ")");
+  }
+}
+
+void DiagnosticsFile::close(const std::string& status) {
+  auto& m = *impl_;
+  if (m.file.getId() < 0) return;
+  try {
+    m.file.removeAttr("status");
+    setStringAttr(m.file, "status", status);
+    m.global.close();
+    m.file.close();
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(m.part + ": cannot close (" + e.getDetailMsg() + ")");
+  }
+  std::error_code ec;
+  std::filesystem::rename(m.part, m.path, ec);
+  if (ec) throw std::runtime_error(m.path + ": cannot rename from .part (" + ec.message() + ")");
+}
+
+void writeSavedState(const std::string& path, const Simulation& sim, const std::string& status) {
+  const std::string part = path + ".part";
+  const SavedState& s = sim.lastGood();
+  const Particles& p = sim.particles();
+  const hsize_t n = s.x.size();
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(part, H5F_ACC_TRUNC);
+    setStringAttr(f, "status", status);
+    const double t = s.t;
+    const std::uint64_t step = s.step;
+    H5::Attribute at = f.createAttribute("t", H5::PredType::NATIVE_DOUBLE, H5::DataSpace());
+    at.write(H5::PredType::NATIVE_DOUBLE, &t);
+    H5::Attribute as = f.createAttribute("step", H5::PredType::NATIVE_UINT64, H5::DataSpace());
+    as.write(H5::PredType::NATIVE_UINT64, &step);
+    // Vec2 arrays are (n, 2) datasets of doubles.
+    auto vec2 = [&](const char* name, const std::vector<Vec2>& v, const char* unit) {
+      hsize_t dims[2] = {n, 2};
+      H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
+      d.write(v.data()->data(), H5::PredType::NATIVE_DOUBLE);
+      setStringAttr(d, "unit", unit);
+    };
+    auto scalar = [&](const char* name, const std::vector<double>& v, const char* unit) {
+      hsize_t dims[1] = {n};
+      H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims));
+      d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+      setStringAttr(d, "unit", unit);
+    };
+    vec2("position", s.x, "m");
+    vec2("velocity", s.v, "m/s");
+    scalar("density", s.rho, "kg/m^3");
+    scalar("pressure", s.p, "Pa");
+    std::vector<std::uint8_t> kind(n);
+    for (hsize_t i = 0; i < n; ++i) kind[i] = static_cast<std::uint8_t>(p.kind[i]);
+    hsize_t dims[1] = {n};
+    H5::DataSet d = f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
+    d.write(kind.data(), H5::PredType::NATIVE_UINT8);
+    setStringAttr(d, "description", "0 plasma, 1 cytoplasm, 2 membrane, 3 wall");
+    f.close();
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(part + ": cannot write state (" + e.getDetailMsg() + ")");
+  }
+  std::error_code ec;
+  std::filesystem::rename(part, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
+}
+
+}  // namespace rbcflow

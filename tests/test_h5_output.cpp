@@ -1,0 +1,48 @@
+// diagnostics.h5: rows, units, and the temporary-name-then-rename rule.
+#include <gtest/gtest.h>
+
+#include <H5Cpp.h>
+
+#include <filesystem>
+
+#include "solver/h5_output.hpp"
+#include "solver/validation.hpp"
+
+using namespace rbcflow;
+namespace fs = std::filesystem;
+
+TEST(H5Output, DiagnosticsAreCompleteOnlyAfterClose) {
+  const fs::path dir = fs::temp_directory_path() / "rbcflow_test_h5";
+  fs::create_directories(dir);
+  const fs::path path = dir / "diagnostics.h5";
+  fs::remove(path);
+  Simulation sim(morrisScene(ValidationCase::Couette, 20));
+  {
+    DiagnosticsFile f(path.string(), "[scene]\nname = \"x\"\n");
+    for (int k = 0; k < 3; ++k) {
+      sim.step();
+      f.append(sim.diagnostics());
+    }
+    EXPECT_FALSE(fs::exists(path));  // still under its .part name
+    EXPECT_TRUE(fs::exists(path.string() + ".part"));
+    f.close("complete");
+  }
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path.string() + ".part"));
+
+  H5::H5File f(path.string(), H5F_ACC_RDONLY);
+  H5::DataSet t = f.openDataSet("/global/t");
+  hsize_t dims[1];
+  t.getSpace().getSimpleExtentDims(dims);
+  EXPECT_EQ(dims[0], 3u);
+  std::string unit;
+  H5::Attribute a = t.openAttribute("unit");
+  a.read(a.getStrType(), unit);
+  EXPECT_EQ(unit, "s");
+  std::vector<double> ts(3);
+  t.read(ts.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(ts[2], sim.time());
+  for (const char* name : {"dt", "binding_limit", "kinetic_energy", "max_density_deviation",
+                           "flow_rate"})
+    EXPECT_TRUE(f.nameExists(std::string("/global/") + name)) << name;
+}

@@ -1,0 +1,57 @@
+// The cubic spline kernel (paper Eq. 6): normalisation, gradient, compact support.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "solver/kernel.hpp"
+
+using namespace rbcflow;
+
+// Radial quadrature of 2 pi r W(r) over the support; the kernel is piecewise cubic, so Simpson
+// with 20000 intervals is exact to round-off.
+TEST(Kernel, IntegratesToOneOverThePlane) {
+  const CubicSpline2D k(1.3);
+  const int n = 20000;
+  const double b = k.support, dr = b / n;
+  double s = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double r = i * dr, c = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+    s += c * 2 * std::numbers::pi * r * k.w(r);
+  }
+  s *= dr / 3;
+  EXPECT_NEAR(s, 1.0, 1e-12);  // quadrature exact to round-off for a piecewise polynomial
+}
+
+TEST(Kernel, DerivativeMatchesCentralDifference) {
+  const CubicSpline2D k(0.7);
+  for (double r = 0.01; r < k.support; r += 0.0371) {
+    const double e = 1e-6;
+    const double fd = (k.w(r + e) - k.w(r - e)) / (2 * e);
+    // central difference error ~ e^2 W''' ~ 1e-12 relative to the kernel scale
+    EXPECT_NEAR(k.dwdr(r), fd, 1e-7 * k.sigma) << "r = " << r;
+    EXPECT_NEAR(k.gradFactor(r) * r, k.dwdr(r), 1e-12 * k.sigma);
+  }
+}
+
+TEST(Kernel, VanishesOutsideSupportAndIsContinuousAtKnots) {
+  const CubicSpline2D k(1.0);
+  EXPECT_EQ(k.w(2.0), 0.0);
+  EXPECT_EQ(k.w(2.5), 0.0);
+  EXPECT_EQ(k.dwdr(2.0), 0.0);
+  // value and slope continuous at R = 1 (the two branches meet)
+  EXPECT_NEAR(k.w(1.0 - 1e-12), k.w(1.0 + 1e-12), 1e-10);
+  EXPECT_NEAR(k.dwdr(1.0 - 1e-12), k.dwdr(1.0 + 1e-12), 1e-10);
+}
+
+TEST(Kernel, BranchFreeShapeMatchesKernel) {
+  const CubicSpline2D k(1.0);
+  for (double q = 0; q < 2.5; q += 0.013) {
+    double w, f;
+    cubicSplineShape(q, w, f);
+    EXPECT_NEAR(k.sigma * w, k.w(q), 1e-14);
+    if (q > 0) {
+      EXPECT_NEAR(k.sigma * f, k.gradFactor(q), 1e-13);
+    }
+  }
+}

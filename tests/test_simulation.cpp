@@ -1,0 +1,130 @@
+// The SPH engine: momentum conservation, analytic flows, determinism, the health watchdog.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <random>
+
+#include "solver/simulation.hpp"
+#include "solver/validation.hpp"
+
+using namespace rbcflow;
+
+namespace {
+
+// A fully periodic patch of fluid, so that no wall takes up momentum.
+SceneSpec periodicPatch() {
+  SceneSpec s;
+  s.length = s.height = 20.0;
+  s.dx = 1.0;
+  s.left = s.right = s.bottom = s.top = {SideType::Periodic, {0, 0}};
+  s.plasma = {1000.0, 5.0};
+  s.expected_speed = 1.0;
+  s.end_time = 1.0;
+  return s;
+}
+
+}  // namespace
+
+// Pressure and viscous pair terms are antisymmetric (paper Eq. 5 with kappa_ij symmetric), so
+// the total force sum_i m_i a_i vanishes for any disordered state.
+TEST(Simulation, PairForcesConserveMomentum) {
+  Simulation sim(periodicPatch());
+  Particles& p = sim.state();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.15, 0.15);
+  for (std::size_t i = 0; i < p.n_fluid; ++i) {
+    p.x[i] += Vec2(u(rng), u(rng));
+    p.v[i] = Vec2(u(rng), u(rng)) * 5;
+  }
+  sim.refresh();
+  Vec2 total = Vec2::Zero();
+  double scale = 0;
+  for (std::size_t i = 0; i < p.n_fluid; ++i) {
+    total += p.mass[i] * p.a[i];
+    scale += p.mass[i] * p.a[i].norm();
+  }
+  ASSERT_GT(scale, 0);
+  // Only round-off remains: ~400 particles x ~20 terms of similar size.
+  EXPECT_LT(total.norm(), 1e-12 * scale);
+}
+
+// Issue targets at 20 across: steady L2 <= 1 %; the transient rows are held to 2 %, the bound
+// the issue sets from 40 across (measured here: 0.87 % at t = 0.0225 s, 0.43 % steady).
+TEST(Simulation, PoiseuilleMatchesSeriesSolutionAt20Across) {
+  std::vector<ValidationRow> rows;
+  runValidation(ValidationCase::Poiseuille, 20, [&](const ValidationRow& r) { rows.push_back(r); });
+  ASSERT_EQ(rows.size(), kValidationTimes.size() + 1);
+  for (const auto& r : rows) {
+    EXPECT_FALSE(r.failed);
+    EXPECT_LT(r.l2_rel, r.steady ? 0.01 : 0.02) << "t = " << r.t;
+  }
+}
+
+// Couette: the steady profile is linear, which the mirrored wall velocity reproduces exactly up
+// to round-off and the decayed transient (measured 3e-6), so 1e-4 already proves the wall sits
+// at its surface rather than half a spacing out.
+TEST(Simulation, CouetteMatchesSeriesSolutionAt20Across) {
+  std::vector<ValidationRow> rows;
+  runValidation(ValidationCase::Couette, 20, [&](const ValidationRow& r) { rows.push_back(r); });
+  for (const auto& r : rows) EXPECT_LT(r.l2_rel, r.steady ? 1e-4 : 0.01) << "t = " << r.t;
+}
+
+// The wall treatment is second order: doubling the resolution must cut the steady error by more
+// than the factor 2 of a first-order wall (measured 3.6x from 20 to 40 across).
+TEST(Simulation, PoiseuilleErrorFallsFasterThanFirstOrder) {
+  double e[2];
+  int k = 0;
+  for (int res : {20, 40})
+    runValidation(ValidationCase::Poiseuille, res, [&](const ValidationRow& r) {
+      if (r.steady) e[k] = r.l2_rel;
+    }), ++k;
+  EXPECT_GT(e[0] / e[1], 2.8);  // order > 1.5
+}
+
+// Every per-particle loop writes only its own particle and reductions use fixed blocks, so the
+// thread count cannot change a single bit.
+TEST(Simulation, BitwiseIdenticalForOneAndTwoThreadsAndReruns) {
+  auto runWith = [](int threads) {
+    omp_set_num_threads(threads);
+    Simulation sim(morrisScene(ValidationCase::Poiseuille, 20));
+    for (int s = 0; s < 300; ++s) sim.step();
+    return std::pair(sim.particles().x, sim.particles().v);
+  };
+  const auto a = runWith(1), b = runWith(2), c = runWith(2);
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_EQ(a.first.size(), b.first.size());
+  for (std::size_t i = 0; i < a.first.size(); ++i) {
+    EXPECT_EQ(a.first[i], b.first[i]) << i;
+    EXPECT_EQ(a.second[i], b.second[i]) << i;
+    EXPECT_EQ(b.first[i], c.first[i]) << i;
+  }
+}
+
+// A time step 20x the viscous limit makes the explicit viscous update unstable; the watchdog
+// must stop the run, name a fluid particle and the viscous term, and keep an earlier good state.
+TEST(Simulation, WatchdogStopsAnUnstableRunAndKeepsTheLastGoodState) {
+  SceneSpec s = morrisScene(ValidationCase::Poiseuille, 20);
+  s.dt = 20 * derive(s).limits.viscous;
+  s.check_interval = 1;
+  Simulation sim(s);
+  for (int k = 0; k < 2000 && sim.step(); ++k) {
+  }
+  ASSERT_TRUE(sim.failure().has_value());
+  const Failure& f = *sim.failure();
+  EXPECT_EQ(f.kind, Kind::Plasma);
+  EXPECT_LT(f.index, sim.particles().n_fluid);
+  EXPECT_EQ(f.largest_term, "viscous") << f.message();
+  EXPECT_LT(sim.lastGood().step, f.step);
+  for (const Vec2& v : sim.lastGood().v) ASSERT_TRUE(v.allFinite());
+  EXPECT_NE(f.message().find("step"), std::string::npos);
+}
+
+// With the fluid at rest and no drive, the lattice is an exact equilibrium: nothing moves.
+TEST(Simulation, FluidAtRestStaysAtRest) {
+  SceneSpec s = morrisScene(ValidationCase::Poiseuille, 20);
+  s.body_force = Vec2::Zero();
+  Simulation sim(s);
+  for (int k = 0; k < 200; ++k) sim.step();
+  EXPECT_LT(sim.diagnostics().max_speed, 1e-15);  // round-off only: forces cancel by symmetry
+  EXPECT_LT(sim.diagnostics().max_density_deviation, 1e-12);
+}
