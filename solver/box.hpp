@@ -43,8 +43,9 @@ struct MinImage {
         hx(b.periodic[0] ? 0.5 * b.size.x() : HUGE_VAL),
         ly(b.size.y()),
         hy(b.periodic[1] ? 0.5 * b.size.y() : HUGE_VAL) {}
-  double x(double d) const { return d > hx ? d - lx : (d < -hx ? d + lx : d); }
-  double y(double d) const { return d > hy ? d - ly : (d < -hy ? d + ly : d); }
+  // Written as arithmetic on the comparisons so that GCC vectorises every loop that uses it.
+  double x(double d) const { return d - lx * double(d > hx) + lx * double(d < -hx); }
+  double y(double d) const { return d - ly * double(d > hy) + ly * double(d < -hy); }
 };
 
 }  // namespace rbcflow

@@ -54,15 +54,22 @@ struct CubicSpline2D {
 
 namespace rbcflow {
 
-// Branch-free kernel shape for vector loops, in units of the normalisation:
-// W = sigma * w, (1/r) dW/dr = sigma/h^2 * f, both zero for q >= 2.
-inline void cubicSplineShape(double q, double& w, double& f) {
-  const double q2 = q * q, t = 2.0 - q;
-  const double q_out = q > 1.0 ? q : 1.0;  // keeps the unused branch finite at q = 0
-  const double w_in = 2.0 / 3.0 - q2 + 0.5 * q2 * q, f_in = -2.0 + 1.5 * q;
-  const double w_out = t * t * t * (1.0 / 6.0), f_out = -0.5 * t * t / q_out;
+// Branch-free kernel terms for vector loops, with one square root and one division per pair.
+// For a pair at squared distance r2 (q = r/h) and the Morris regulariser eta2 it returns, in units
+// of the kernel normalisation: w = W / sigma, f = h^2/sigma (1/r) dW/dr (so grad W = sigma/h^2 f r),
+// and g = f r2 / (r2 + eta2) (the Morris factor r.grad W / (r^2 + eta^2), same units). All three
+// vanish for q >= 2.
+inline void cubicSplineTerms(double r2, double ih2, double eta2, double& w, double& f, double& g) {
+  const double q2 = r2 * ih2;
+  const double q = std::sqrt(q2), t = 2.0 - q;
+  const double w_in = 2.0 / 3.0 - q2 + 0.5 * q2 * q, w_out = t * t * t * (1.0 / 6.0);
+  // f = F / q with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
+  const double F = q < 1.0 ? q * (-2.0 + 1.5 * q) : (q < 2.0 ? -0.5 * t * t : 0.0);
+  const double den = r2 + eta2;
+  const double inv = 1.0 / ((q > 1e-12 ? q : 1e-12) * den);
   w = q < 1.0 ? w_in : (q < 2.0 ? w_out : 0.0);
-  f = q < 1.0 ? f_in : (q < 2.0 ? f_out : 0.0);
+  f = F * den * inv;
+  g = F * r2 * inv;
 }
 
 }  // namespace rbcflow

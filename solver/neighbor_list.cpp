@@ -111,6 +111,30 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
         nbr_.data());
   }
 
+  // Blocked copy of the fluid part of every fluid list.
+  const std::size_t nb = (n_fluid + kBlock - 1) / kBlock;
+  block_begin_.assign(nb + 1, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    std::size_t len = 0;
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const std::size_t i = std::min(b * kBlock + l, n_fluid - 1);
+      len = std::max<std::size_t>(len, wall_begin_[i] - offsets_[i]);
+    }
+    block_begin_[b + 1] = block_begin_[b] + len * kBlock;
+  }
+  block_pairs_.resize(block_begin_[nb]);
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::size_t len = (block_begin_[b + 1] - block_begin_[b]) / kBlock;
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const std::size_t i = std::min(b * kBlock + l, n_fluid - 1);
+      const std::size_t count = wall_begin_[i] - offsets_[i];
+      for (std::size_t r = 0; r < len; ++r)
+        block_pairs_[block_begin_[b] + r * kBlock + l] =
+            r < count ? nbr_[offsets_[i] + r] : static_cast<std::uint32_t>(i);
+    }
+  }
+
   x_at_build_ = x;
   ++builds_;
 }

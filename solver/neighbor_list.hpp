@@ -26,6 +26,19 @@ class NeighborList {
   std::uint32_t wallBegin(std::size_t i) const { return wall_begin_[i]; }
   const std::vector<std::uint32_t>& nbr() const { return nbr_; }
 
+  // Fluid-fluid pairs in a blocked layout for loops vectorised across particles: fluid particles
+  // are taken kBlock at a time; block b has blockLength(b) rows, and row r holds the r-th fluid
+  // neighbour of each particle of the block at blockPairs()[blockBegin(b) + r * kBlock + lane].
+  // A particle with fewer neighbours lists itself in the remaining rows (zero distance, which the
+  // pair loops treat as no pair); lanes past the last fluid particle list that particle.
+  static constexpr std::size_t kBlock = 8;
+  std::size_t blocks() const { return block_begin_.size() - 1; }
+  std::size_t blockBegin(std::size_t b) const { return block_begin_[b]; }
+  std::size_t blockLength(std::size_t b) const {
+    return (block_begin_[b + 1] - block_begin_[b]) / kBlock;
+  }
+  const std::vector<std::uint32_t>& blockPairs() const { return block_pairs_; }
+
   std::size_t builds() const { return builds_; }
   std::size_t pairs() const { return nbr_.size(); }
 
@@ -33,6 +46,8 @@ class NeighborList {
   std::vector<std::uint32_t> offsets_;  // (n + 1)
   std::vector<std::uint32_t> nbr_;      // concatenated lists
   std::vector<std::uint32_t> wall_begin_;  // (n) start of the wall part of each list
+  std::vector<std::size_t> block_begin_;   // (blocks + 1)
+  std::vector<std::uint32_t> block_pairs_;  // blocked fluid-fluid lists
   std::vector<Vec2> x_at_build_;        // positions at the last build [m]
   std::size_t builds_ = 0;
 };

@@ -167,33 +167,64 @@ void Simulation::computeForces() {
 // kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
 // lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i.
 void Simulation::densityStage() {
+  constexpr std::size_t B = NeighborList::kBlock;
   const std::size_t nf = p_.n_fluid;
   const double ih2 = kernel_.inv_h * kernel_.inv_h;
   const double eta2 = eta2_;
   const bool correct = spec_.viscous_correction;
   const std::uint32_t* nbr = nl_.nbr().data();
+  const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
+  // The kernel factors of every fluid pair are kept for the force stage (same positions).
+  pair_f_.resize(nl_.blockPairs().size());
+  pair_g_.resize(nl_.blockPairs().size());
+  double* PF = pair_f_.data();
+  double* PG = pair_g_.data();
   const MinImage mi(box_);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < nf; ++i) {
-    const double xi = X[2 * i], yi = X[2 * i + 1];
-    double sum_w = 2.0 / 3.0, sum_gr2 = 0;  // sum_w starts with i itself, w(0) = 2/3
-    const std::uint32_t kb = nl_.begin(i), ke = nl_.end(i);
-#pragma omp simd reduction(+ : sum_w, sum_gr2)
-    for (std::uint32_t k = kb; k < ke; ++k) {
-      const std::uint32_t j = nbr[k];
-      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
-      const double r2 = dx * dx + dy * dy;
-      double w, f;
-      cubicSplineShape(std::sqrt(r2 * ih2), w, f);
-      sum_w += w;
-      sum_gr2 += f * r2 * r2 / (r2 + eta2);
+  for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+    // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
+    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+    for (std::size_t l = 0; l < B; ++l) {
+      const std::size_t i = std::min(b * B + l, nf - 1);
+      xi[l] = X[2 * i];
+      yi[l] = X[2 * i + 1];
+      sum_w[l] = 2.0 / 3.0;
+      sum_gr2[l] = 0;
     }
-    sum_w *= kernel_.sigma;
-    sum_gr2 *= kernel_.sigma * ih2;
-    p_.rho[i] = p_.mass[i] * sum_w;
-    p_.kappa[i] = correct && sum_gr2 < 0 ? -2.0 * sum_w / sum_gr2 : 1.0;
-    p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
+    const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+    for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+      for (std::size_t l = 0; l < B; ++l) {
+        const std::size_t k = base + r * B + l;
+        const std::uint32_t j = bp[k];
+        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+        const double r2 = dx * dx + dy * dy;
+        double w, f, g;
+        cubicSplineTerms(r2, ih2, eta2, w, f, g);
+        PF[k] = f;
+        PG[k] = g;
+        sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
+        sum_gr2[l] += g * r2;
+      }
+    }
+    for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+      const std::size_t i = b * B + l;
+      // Wall neighbours.
+      for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+        const std::uint32_t j = nbr[k];
+        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+        const double r2 = dx * dx + dy * dy;
+        double w, f, g;
+        cubicSplineTerms(r2, ih2, eta2, w, f, g);
+        sum_w[l] += w;
+        sum_gr2[l] += g * r2;
+      }
+      const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
+      p_.rho[i] = p_.mass[i] * sw;
+      p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
+      p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
+    }
   }
 }
 
@@ -273,7 +304,7 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
 void Simulation::forceStage() {
   const std::size_t nf = p_.n_fluid, n = p_.size();
   const double ih2 = kernel_.inv_h * kernel_.inv_h, fscale = kernel_.sigma * ih2;
-  const double s2 = d_.support * d_.support, eta2 = eta2_;
+  const double s2 = d_.support * d_.support;
   const Vec2 body = spec_.body_force;
 
   // Per-particle factors of the pair terms: p/rho^2 and the volume m/rho.
@@ -285,45 +316,63 @@ void Simulation::forceStage() {
     vol_[i] = p_.mass[i] / p_.rho[i];
   }
 
+  constexpr std::size_t B = NeighborList::kBlock;
   const std::uint32_t* nbr = nl_.nbr().data();
+  const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
   const double* V = p_.v.data()->data();
   const double *pr = pr_.data(), *vol = vol_.data(), *mass = p_.mass.data();
   const double *mu = p_.mu.data(), *kap = p_.kappa.data();
+  const double *PF = pair_f_.data(), *PG = pair_g_.data();
   const MinImage mi(box_);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < nf; ++i) {
-    const double xi = X[2 * i], yi = X[2 * i + 1], vxi = V[2 * i], vyi = V[2 * i + 1];
-    const double pri = pr[i], mui = mu[i], ki = kap[i], rhoi = p_.rho[i];
-    double apx = 0, apy = 0, avx = 0, avy = 0;
-    // Fluid neighbours: the vectorised part.
-    const std::uint32_t kb = nl_.begin(i), kw = nl_.wallBegin(i), ke = nl_.end(i);
-#pragma omp simd reduction(+ : apx, apy, avx, avy)
-    for (std::uint32_t k = kb; k < kw; ++k) {
-      const std::uint32_t j = nbr[k];
-      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
-      const double r2 = dx * dx + dy * dy;
-      double w, f;
-      cubicSplineShape(std::sqrt(r2 * ih2), w, f);
-      const double cp = mass[j] * (pri + pr[j]) * f;
-      apx -= cp * dx;
-      apy -= cp * dy;
-      const double cv = vol[j] * (mui + mu[j]) * 0.5 * (ki + kap[j]) * f * r2 / (r2 + eta2);
-      avx += cv * (vxi - V[2 * j]);
-      avy += cv * (vyi - V[2 * j + 1]);
+  for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+    // Fluid neighbours, vectorised across the particles of the block, with the kernel factors
+    // of the density stage.
+    alignas(64) double xi[B], yi[B], vxi[B], vyi[B], pri[B], mui[B], ki[B];
+    alignas(64) double apx[B] = {}, apy[B] = {}, avx[B] = {}, avy[B] = {};
+    for (std::size_t l = 0; l < B; ++l) {
+      const std::size_t i = std::min(b * B + l, nf - 1);
+      xi[l] = X[2 * i];
+      yi[l] = X[2 * i + 1];
+      vxi[l] = V[2 * i];
+      vyi[l] = V[2 * i + 1];
+      pri[l] = pr[i];
+      mui[l] = mu[i];
+      ki[l] = kap[i];
     }
-    Vec2 acc = fscale * Vec2(apx, apy) + (fscale / rhoi) * Vec2(avx, avy);
-    // Wall neighbours: the mirrored velocity of pairAccel.
-    for (std::uint32_t k = kw; k < ke; ++k) {
-      const std::uint32_t j = nbr[k];
-      const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
-      const double r2 = d.squaredNorm();
-      if (r2 >= s2) continue;
-      const PairAccel pa = pairAccel(i, j, d, r2);
-      acc += pa.pressure + pa.viscous;
+    const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+    for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+      for (std::size_t l = 0; l < B; ++l) {
+        const std::size_t k = base + r * B + l;
+        const std::uint32_t j = bp[k];
+        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+        // Symmetric pressure term.
+        const double cp = mass[j] * (pri[l] + pr[j]) * PF[k];
+        apx[l] -= cp * dx;
+        apy[l] -= cp * dy;
+        // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
+        const double cv = vol[j] * (mui[l] + mu[j]) * 0.5 * (ki[l] + kap[j]) * PG[k];
+        avx[l] += cv * (vxi[l] - V[2 * j]);
+        avy[l] += cv * (vyi[l] - V[2 * j + 1]);
+      }
     }
-    if (p_.kind[i] == Kind::Plasma) acc += body;
-    p_.a[i] = acc;
+    for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+      const std::size_t i = b * B + l;
+      Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
+      // Wall neighbours: the mirrored velocity of pairAccel.
+      for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+        const std::uint32_t j = nbr[k];
+        const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
+        const double r2 = d.squaredNorm();
+        if (r2 >= s2) continue;
+        const PairAccel pa = pairAccel(i, j, d, r2);
+        acc += pa.pressure + pa.viscous;
+      }
+      if (p_.kind[i] == Kind::Plasma) acc += body;
+      p_.a[i] = acc;
+    }
   }
 }
 

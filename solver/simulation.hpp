@@ -117,6 +117,7 @@ class Simulation {
   Particles p_;
   NeighborList nl_;
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
+  std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
   std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]

@@ -44,14 +44,14 @@ TEST(Kernel, VanishesOutsideSupportAndIsContinuousAtKnots) {
   EXPECT_NEAR(k.dwdr(1.0 - 1e-12), k.dwdr(1.0 + 1e-12), 1e-10);
 }
 
-TEST(Kernel, BranchFreeShapeMatchesKernel) {
+TEST(Kernel, BranchFreeTermsMatchKernel) {
   const CubicSpline2D k(1.0);
-  for (double q = 0; q < 2.5; q += 0.013) {
-    double w, f;
-    cubicSplineShape(q, w, f);
+  const double eta2 = 0.01;
+  for (double q = 0.013; q < 2.5; q += 0.013) {
+    double w, f, g;
+    cubicSplineTerms(q * q, 1.0, eta2, w, f, g);
     EXPECT_NEAR(k.sigma * w, k.w(q), 1e-14);
-    if (q > 0) {
-      EXPECT_NEAR(k.sigma * f, k.gradFactor(q), 1e-13);
-    }
+    EXPECT_NEAR(k.sigma * f, k.gradFactor(q), 1e-13);
+    EXPECT_NEAR(k.sigma * g, k.gradFactor(q) * q * q / (q * q + eta2), 1e-13);
   }
 }

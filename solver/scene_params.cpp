@@ -1,0 +1,526 @@
+#include "solver/scene_params.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+namespace rbcflow {
+
+namespace {
+
+// Choice names, indexed by the enum's value.
+constexpr std::array<const char*, 2> kSideTypeNames{"periodic", "wall"};
+constexpr std::array<const char*, 1> kDensityModeNames{"summation"};
+
+// SceneSpec field -> ParamValue, one overload per field type.
+ParamValue toValue(double v) {
+  return v;
+}
+ParamValue toValue(int v) {
+  return std::int64_t{v};
+}
+ParamValue toValue(bool v) {
+  return v;
+}
+ParamValue toValue(const std::string& v) {
+  return v;
+}
+ParamValue toValue(const Vec2& v) {
+  return v;
+}
+ParamValue toValue(SideType t) {
+  return std::string(kSideTypeNames[static_cast<int>(t)]);
+}
+ParamValue toValue(DensityMode m) {
+  return std::string(kDensityModeNames[static_cast<int>(m)]);
+}
+
+// Index of `name` in a choice list; the caller has checked that it is there.
+template <std::size_t N>
+int choiceIndex(const std::array<const char*, N>& names, const std::string& name) {
+  for (std::size_t i = 0; i < N; ++i)
+    if (name == names[i]) return static_cast<int>(i);
+  return 0;
+}
+
+// ParamValue -> SceneSpec field, the inverse of toValue.
+void fromValue(const ParamValue& v, double& out) {
+  out = std::get<double>(v);
+}
+void fromValue(const ParamValue& v, int& out) {
+  out = static_cast<int>(std::get<std::int64_t>(v));
+}
+void fromValue(const ParamValue& v, bool& out) {
+  out = std::get<bool>(v);
+}
+void fromValue(const ParamValue& v, std::string& out) {
+  out = std::get<std::string>(v);
+}
+void fromValue(const ParamValue& v, Vec2& out) {
+  out = std::get<Vec2>(v);
+}
+void fromValue(const ParamValue& v, SideType& out) {
+  out = static_cast<SideType>(choiceIndex(kSideTypeNames, std::get<std::string>(v)));
+}
+void fromValue(const ParamValue& v, DensityMode& out) {
+  out = static_cast<DensityMode>(choiceIndex(kDensityModeNames, std::get<std::string>(v)));
+}
+
+// One table entry under construction: key, type and unit first, then the optional attributes,
+// and last the field it reads and writes.
+class Entry {
+ public:
+  Entry(std::string key, ParamType type, std::string unit) {
+    p_.key = std::move(key);
+    p_.type = type;
+    p_.unit = std::move(unit);
+  }
+  Entry& range(ParamRange r) {
+    p_.range = r;
+    return *this;
+  }
+  Entry& choices(std::vector<std::string> c) {
+    p_.choices = std::move(c);
+    return *this;
+  }
+  Entry& byDefault(std::string text) {
+    p_.default_text = std::move(text);
+    return *this;
+  }
+  Entry& required(std::string reason = {}) {
+    p_.required = true;
+    p_.required_reason = std::move(reason);
+    return *this;
+  }
+  Entry& doc(std::string text) {
+    p_.doc = std::move(text);
+    return *this;
+  }
+  Entry& live() {
+    p_.live_editable = true;
+    return *this;
+  }
+  Entry& rebuild() {
+    p_.needs_rebuild = true;
+    return *this;
+  }
+
+  // Accessors from a projection `[](auto& s) -> auto& { return s.field; }` (fixed sections).
+  template <class Proj>
+  ParamInfo field(Proj proj) {
+    p_.get = [proj](const SceneSpec& s, std::size_t) { return toValue(proj(s)); };
+    p_.set = [proj](SceneSpec& s, std::size_t, const ParamValue& v) { fromValue(v, proj(s)); };
+    return std::move(p_);
+  }
+
+ private:
+  ParamInfo p_;
+};
+
+// Range shorthands.
+ParamRange above(double lo) {
+  return {lo, std::nullopt, false, true};
+}
+ParamRange atLeast(double lo) {
+  return {lo, std::nullopt, true, true};
+}
+ParamRange closed(double lo, double hi) {
+  return {lo, hi, true, true};
+}
+
+template <std::size_t N>
+std::vector<std::string> names(const std::array<const char*, N>& array) {
+  return {array.begin(), array.end()};
+}
+
+// The entries of one [boundary.<side>] section.
+void addSide(std::vector<ParamInfo>& t, const std::string& side, SideSpec SceneSpec::*member,
+             const char* default_type) {
+  const std::string tangential = (side == "left" || side == "right") ? "vy" : "vx";
+  t.push_back(Entry("boundary." + side + ".type", ParamType::Choice, "-")
+                  .choices(names(kSideTypeNames))
+                  .byDefault(std::string("\"") + default_type + "\"")
+                  .doc("periodic (wraps to the opposite side) or a no-slip wall")
+                  .rebuild()
+                  .field([member](auto& s) -> auto& { return (s.*member).type; }));
+  t.push_back(Entry("boundary." + side + ".velocity", ParamType::Vec2, "m/s")
+                  .byDefault("[0.0, 0.0]")
+                  .doc("wall velocity [vx, vy]; walls only, tangential only (" + tangential + ")")
+                  .field([member](auto& s) -> auto& { return (s.*member).velocity; }));
+}
+
+// The entries of one [fluid.<phase>] section.
+void addPhase(std::vector<ParamInfo>& t, const std::string& phase, PhaseSpec SceneSpec::*member,
+              const char* default_density, const std::string& what) {
+  t.push_back(Entry("fluid." + phase + ".density", ParamType::Double, "kg/m^3")
+                  .range(above(0))
+                  .byDefault(default_density)
+                  .doc("rest density rho0 of the " + what)
+                  .rebuild()
+                  .field([member](auto& s) -> auto& { return (s.*member).density; }));
+  t.push_back(Entry("fluid." + phase + ".viscosity", ParamType::Double, "Pa s")
+                  .range(atLeast(0))
+                  .byDefault("0.001")
+                  .doc("dynamic viscosity mu of the " + what)
+                  .live()
+                  .field([member](auto& s) -> auto& { return (s.*member).viscosity; }));
+}
+
+// The table itself, section by section.
+std::vector<ParamInfo> buildTable() {
+  std::vector<ParamInfo> t;
+
+  // [scene]
+  t.push_back(Entry("scene.name", ParamType::String, "-")
+                  .byDefault("\"scene\"")
+                  .doc("name of the scene, written into output metadata")
+                  .field([](auto& s) -> auto& { return s.name; }));
+
+  // [domain]: the rectangle [0, length] x [0, height] and the particle spacing.
+  t.push_back(Entry("domain.length", ParamType::Double, "m")
+                  .range(above(0))
+                  .required()
+                  .doc("x extent of the domain [0, length]")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.length; }));
+  t.push_back(Entry("domain.height", ParamType::Double, "m")
+                  .range(above(0))
+                  .required()
+                  .doc("y extent of the domain [0, height]; walls sit on its edges")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.height; }));
+  t.push_back(Entry("domain.dx", ParamType::Double, "m")
+                  .range(above(0))
+                  .required()
+                  .doc("initial particle spacing; must divide length and height")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.dx; }));
+
+  // [boundary.left|right|bottom|top]
+  addSide(t, "left", &SceneSpec::left, "periodic");
+  addSide(t, "right", &SceneSpec::right, "periodic");
+  addSide(t, "bottom", &SceneSpec::bottom, "wall");
+  addSide(t, "top", &SceneSpec::top, "wall");
+
+  // [fluid.plasma], [fluid.cytoplasm]
+  addPhase(t, "plasma", &SceneSpec::plasma, "1025.0", "plasma (outside the cells)");
+  addPhase(t, "cytoplasm", &SceneSpec::cytoplasm, "1050.0", "cytoplasm (inside a cell)");
+
+  // [drive]
+  t.push_back(Entry("drive.body_force", ParamType::Vec2, "m/s^2")
+                  .byDefault("[0.0, 0.0]")
+                  .doc("uniform body force per unit mass [fx, fy] on the plasma")
+                  .live()
+                  .field([](auto& s) -> auto& { return s.body_force; }));
+
+  // [sph]
+  t.push_back(Entry("sph.h_factor", ParamType::Double, "-")
+                  .range(closed(1.0, 2.0))
+                  .byDefault("1.2")
+                  .doc("smoothing length h = h_factor * dx")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.h_factor; }));
+  t.push_back(Entry("sph.expected_speed", ParamType::Double, "m/s")
+                  .range(above(0))
+                  .required("needed to set the sound speed")
+                  .doc("largest speed the flow is expected to reach; sets the sound speed")
+                  .field([](auto& s) -> auto& { return s.expected_speed; }));
+  t.push_back(Entry("sph.sound_speed_factor", ParamType::Double, "-")
+                  .range(atLeast(1))
+                  .byDefault("10.0")
+                  .doc("sound speed c0 = sound_speed_factor * expected_speed")
+                  .field([](auto& s) -> auto& { return s.sound_speed_factor; }));
+  t.push_back(Entry("sph.density", ParamType::Choice, "-")
+                  .choices(names(kDensityModeNames))
+                  .byDefault("\"summation\"")
+                  .doc("how particle density is obtained: summation over neighbours")
+                  .field([](auto& s) -> auto& { return s.density_mode; }));
+  t.push_back(Entry("sph.viscous_correction", ParamType::Bool, "-")
+                  .byDefault("true")
+                  .doc("normalise the Morris viscous sum by its discrete second moment")
+                  .field([](auto& s) -> auto& { return s.viscous_correction; }));
+  t.push_back(Entry("sph.neighbor_skin", ParamType::Double, "-")
+                  .range(closed(0.0, 2.0))
+                  .byDefault("0.3")
+                  .doc("Verlet skin of the neighbour list, as a fraction of dx")
+                  .field([](auto& s) -> auto& { return s.neighbor_skin; }));
+
+  // [time]
+  t.push_back(Entry("time.end", ParamType::Double, "s")
+                  .range(above(0))
+                  .required()
+                  .doc("simulated end time")
+                  .field([](auto& s) -> auto& { return s.end_time; }));
+  t.push_back(Entry("time.dt", ParamType::Double, "s")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("fixed time step; 0 = adaptive from the stability limits")
+                  .field([](auto& s) -> auto& { return s.dt; }));
+  t.push_back(Entry("time.cfl", ParamType::Double, "-")
+                  .range({0.0, 1.0, false, true})
+                  .byDefault("1.0")
+                  .doc("multiplier on every stability limit of the time step")
+                  .field([](auto& s) -> auto& { return s.cfl; }));
+
+  // [output]
+  t.push_back(Entry("output.interval", ParamType::Double, "s")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("simulated time between diagnostics rows; 0 = at the end only")
+                  .field([](auto& s) -> auto& { return s.output_interval; }));
+
+  // [health]
+  t.push_back(Entry("health.max_density_deviation", ParamType::Double, "-")
+                  .range({0.0, 1.0, false, false})
+                  .byDefault("0.05")
+                  .doc("stop when any particle's |rho/rho0 - 1| exceeds this")
+                  .field([](auto& s) -> auto& { return s.max_density_deviation; }));
+  t.push_back(Entry("health.check_interval", ParamType::Int, "steps")
+                  .range(atLeast(1))
+                  .byDefault("10")
+                  .doc("steps between health checks")
+                  .field([](auto& s) -> auto& { return s.check_interval; }));
+  return t;
+}
+
+// Every section path of the table, parents before children, in order of first use.
+std::vector<std::string> buildSections() {
+  std::vector<std::string> out;
+  for (const ParamInfo& p : sceneParams()) {
+    const std::string section = p.section();
+    for (std::size_t dot = 0; dot != std::string::npos;) {
+      dot = section.find('.', dot + 1);
+      std::string prefix = section.substr(0, dot);
+      if (std::find(out.begin(), out.end(), prefix) == out.end()) out.push_back(std::move(prefix));
+    }
+  }
+  return out;
+}
+
+// Optimal string alignment distance: edits, deletions, insertions and swaps of neighbours.
+int editDistance(std::string_view a, std::string_view b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      const int cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+// Parent and last component of a dotted path ("" and the path itself at the top level).
+std::pair<std::string_view, std::string_view> splitPath(std::string_view path) {
+  const std::size_t dot = path.rfind('.');
+  if (dot == std::string_view::npos) return {{}, path};
+  return {path.substr(0, dot), path.substr(dot + 1)};
+}
+
+// Number text with ".0" appended when it would otherwise read as a TOML integer.
+std::string tomlFloat(double v) {
+  std::string s = formatNumber(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // 'n' covers inf and nan
+  return s;
+}
+
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string tomlString(const std::string& v) {
+  std::string out = "\"";
+  for (const char c : v) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+// Interval membership with the inclusive/exclusive flags.
+bool ParamRange::contains(double v) const {
+  if (min && (min_inclusive ? v < *min : v <= *min)) return false;
+  if (max && (max_inclusive ? v > *max : v >= *max)) return false;
+  return true;
+}
+
+// Half-bounded ranges as comparisons, bounded ones in interval notation.
+std::string ParamRange::text() const {
+  if (min && max)
+    return std::string(min_inclusive ? "[" : "(") + formatNumber(*min) + ", " + formatNumber(*max) +
+           (max_inclusive ? "]" : ")");
+  if (min) return std::string(min_inclusive ? ">= " : "> ") + formatNumber(*min);
+  if (max) return std::string(max_inclusive ? "<= " : "< ") + formatNumber(*max);
+  return {};
+}
+
+std::string ParamInfo::section() const {
+  return std::string(splitPath(key).first);
+}
+std::string ParamInfo::name() const {
+  return std::string(splitPath(key).second);
+}
+
+// Built once on first use and never modified.
+const std::vector<ParamInfo>& sceneParams() {
+  static const std::vector<ParamInfo> table = buildTable();
+  return table;
+}
+
+const std::vector<std::string>& sceneSections() {
+  static const std::vector<std::string> sections = buildSections();
+  return sections;
+}
+
+const ParamInfo* findSceneParam(std::string_view key) {
+  for (const ParamInfo& p : sceneParams())
+    if (p.key == key) return &p;
+  return nullptr;
+}
+
+bool isSceneSection(std::string_view path) {
+  const auto& s = sceneSections();
+  return std::find(s.begin(), s.end(), path) != s.end();
+}
+
+// Three passes, from the most to the least likely slip.
+std::string suggestScenePath(std::string_view path) {
+  std::vector<std::string> known;
+  for (const ParamInfo& p : sceneParams()) known.push_back(p.key);
+  for (const std::string& s : sceneSections()) known.push_back(s);
+  const auto [parent, leaf] = splitPath(path);
+
+  // A misspelt name in the right section.
+  std::string best;
+  int best_distance = 3;
+  for (const std::string& k : known) {
+    const auto [kparent, kleaf] = splitPath(k);
+    if (kparent != parent) continue;
+    const int d = editDistance(leaf, kleaf);
+    if (d < best_distance) best = k, best_distance = d;
+  }
+  if (!best.empty()) return best;
+
+  // The right name in the wrong section.
+  for (const std::string& k : known)
+    if (splitPath(k).second == leaf) return k;
+
+  // A slip anywhere in the path.
+  for (const std::string& k : known) {
+    const int d = editDistance(path, k);
+    if (d < best_distance) best = k, best_distance = d;
+  }
+  return best;
+}
+
+// The unit is left out where there is none.
+std::string expectedText(const ParamInfo& p) {
+  const std::string unit = p.unit == "-" ? "" : " (" + p.unit + ")";
+  switch (p.type) {
+    case ParamType::Double:
+      return "a number" + unit;
+    case ParamType::Int:
+      return "an integer" + unit;
+    case ParamType::Bool:
+      return "true or false";
+    case ParamType::String:
+      return "a string";
+    case ParamType::Choice: {
+      std::string out = "one of ";
+      for (std::size_t i = 0; i < p.choices.size(); ++i)
+        out += (i ? ", \"" : "\"") + p.choices[i] + "\"";
+      return out;
+    }
+    case ParamType::Vec2:
+      return "an array of two numbers" + unit;
+  }
+  return {};
+}
+
+// Finite numbers inside the range; Ints also inside int; Choices from the list.
+std::optional<std::string> checkParamValue(const ParamInfo& p, const ParamValue& v) {
+  const std::string unit = p.unit == "-" ? "" : " " + p.unit;
+  const std::string in_unit = p.unit == "-" ? "" : " (" + p.unit + ")";
+  const auto outOfRange = [&](const std::string& got) -> std::optional<std::string> {
+    return "out of range: got " + got + unit + ", allowed " + p.range.text() + unit;
+  };
+  switch (p.type) {
+    case ParamType::Double: {
+      const double x = std::get<double>(v);
+      if (!std::isfinite(x))
+        return "expected a finite number" + in_unit + ", got " + formatNumber(x);
+      if (!p.range.contains(x)) return outOfRange(formatNumber(x));
+      return std::nullopt;
+    }
+    case ParamType::Int: {
+      const std::int64_t x = std::get<std::int64_t>(v);
+      if (!p.range.contains(static_cast<double>(x))) return outOfRange(std::to_string(x));
+      if (x < INT_MIN || x > INT_MAX)
+        return "out of range: got " + std::to_string(x) + ", which does not fit a 32-bit integer";
+      return std::nullopt;
+    }
+    case ParamType::Choice: {
+      const std::string& x = std::get<std::string>(v);
+      if (std::find(p.choices.begin(), p.choices.end(), x) != p.choices.end()) return std::nullopt;
+      std::string allowed;
+      for (std::size_t i = 0; i < p.choices.size(); ++i)
+        allowed += (i ? ", \"" : "\"") + p.choices[i] + "\"";
+      return "unknown value \"" + x + "\"; allowed: " + allowed;
+    }
+    case ParamType::Vec2: {
+      const Vec2& x = std::get<Vec2>(v);
+      if (!std::isfinite(x.x()) || !std::isfinite(x.y()))
+        return "expected finite numbers" + in_unit + ", got [" + formatNumber(x.x()) + ", " +
+               formatNumber(x.y()) + "]";
+      return std::nullopt;
+    }
+    case ParamType::Bool:
+    case ParamType::String:
+      return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+// std::to_chars without a precision is the shortest text that reads back to the same double.
+std::string formatNumber(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// One case per alternative of ParamValue.
+std::string formatTomlValue(const ParamValue& v) {
+  return std::visit(
+      [](const auto& x) -> std::string {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, double>) return tomlFloat(x);
+        if constexpr (std::is_same_v<T, std::int64_t>) return std::to_string(x);
+        if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
+        if constexpr (std::is_same_v<T, std::string>) return tomlString(x);
+        if constexpr (std::is_same_v<T, Vec2>) {
+          std::string out = "[";  // appended piece by piece: GCC 12 misreports "[" + string
+          out += tomlFloat(x.x());
+          out += ", ";
+          out += tomlFloat(x.y());
+          return out + "]";
+        }
+      },
+      v);
+}
+
+}  // namespace rbcflow

@@ -1,0 +1,99 @@
+// The scene parameter table: one entry per SceneSpec field, with its key path, type, unit, range,
+// default, documentation, GUI flags and accessors. The parser, the range checks, the --set
+// overrides, the resolved-scene writer and the scene reference in the docs are all driven by it,
+// so adding a scene key means adding a SceneSpec field and one entry in scene_params.cpp.
+//
+// Key paths are dotted: "section.subsection.name", e.g. "domain.dx", "boundary.left.type". A
+// section that is a TOML array of tables is written with "[]" in the table ("cells[].radius"), and
+// with its element index where a particular element is meant, in positions and errors
+// ("cells[2].radius"); the accessors take that element index, which fixed sections ignore.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "solver/scene_spec.hpp"
+
+namespace rbcflow {
+
+// What kind of value a key holds. A Choice is a string from a fixed list (it maps to an enum).
+enum class ParamType { Double, Int, Bool, String, Choice, Vec2 };
+
+// A value of any ParamType. Int values are carried as int64 (TOML integers), Choices as strings.
+using ParamValue = std::variant<double, std::int64_t, bool, std::string, Vec2>;
+
+// Allowed interval of a Double or Int; a missing bound is unbounded.
+struct ParamRange {
+  std::optional<double> min;
+  std::optional<double> max;
+  bool min_inclusive = true;
+  bool max_inclusive = true;
+
+  bool contains(double v) const;
+  // "> 0", ">= 1", "[1, 2]", "(0, 1]"; empty when unbounded.
+  std::string text() const;
+};
+
+// Reads the field of element `element` (0 for fixed sections) of a SceneSpec.
+using ParamGetter = std::function<ParamValue(const SceneSpec& s, std::size_t element)>;
+// Writes it; the value must hold the alternative of the key's type and pass checkParamValue.
+using ParamSetter = std::function<void(SceneSpec& s, std::size_t element, const ParamValue& v)>;
+
+struct ParamInfo {
+  std::string key;  // key path, "domain.dx"
+  ParamType type = ParamType::Double;
+  std::string unit;                  // "m", "m/s", "Pa s", "kg/m^3", "m/s^2", "s", "-" if none
+  ParamRange range;                  // Double and Int only
+  std::vector<std::string> choices;  // Choice only: the allowed strings, in enum order
+  std::string default_text;          // TOML text of the SceneSpec default; "" when required
+  bool required = false;        // the scene must set it; the SceneSpec default is a placeholder
+  std::string required_reason;  // why it is required, when not obvious
+  std::string doc;              // one line for the reference, the writer and the GUI
+  bool live_editable = false;   // the GUI may change it while the simulation runs
+  bool needs_rebuild = false;   // changing it rebuilds the particles (geometry, masses)
+  ParamGetter get;
+  ParamSetter set;
+
+  // "boundary.left" and "type" for "boundary.left.type".
+  std::string section() const;
+  std::string name() const;
+};
+
+// The table, in the order sections and keys appear in a written scene and in the docs.
+const std::vector<ParamInfo>& sceneParams();
+
+// Every section path, parents included ("boundary" before "boundary.left"), in table order.
+const std::vector<std::string>& sceneSections();
+
+// The entry with exactly this key path, or nullptr.
+const ParamInfo* findSceneParam(std::string_view key);
+
+// True for a known section path such as "fluid" or "fluid.plasma".
+bool isSceneSection(std::string_view path);
+
+// The known key or section path closest to an unknown `path`, for "did you mean": a sibling
+// within edit distance 2, else the same name in another section, else a path within distance 2.
+// Empty when nothing is close.
+std::string suggestScenePath(std::string_view path);
+
+// What a value of `p` must look like, for "expected ..." messages: "a number (m)".
+std::string expectedText(const ParamInfo& p);
+
+// Why `v` is not acceptable for `p` (not finite, out of range, not an allowed choice), or
+// nothing when it is. `v` must already hold the alternative of p.type.
+std::optional<std::string> checkParamValue(const ParamInfo& p, const ParamValue& v);
+
+// A double in the shortest form that reads back to the same bits: 1e-06, 0.00025, 2.
+std::string formatNumber(double v);
+
+// A value as TOML source text that re-parses to the same value bit for bit: doubles always look
+// like floats (2.0, 1e-06), strings are quoted and escaped, vectors are [x, y].
+std::string formatTomlValue(const ParamValue& v);
+
+}  // namespace rbcflow

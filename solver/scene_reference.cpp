@@ -1,0 +1,86 @@
+#include "solver/scene_reference.hpp"
+
+#include "solver/scene_params.hpp"
+
+namespace rbcflow {
+
+namespace {
+
+// Text safe inside a Markdown table cell: pipes escaped.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+// Inline code, or an empty cell for empty text.
+std::string code(const std::string& text) {
+  return text.empty() ? "" : "`" + text + "`";
+}
+
+// The value type as a reader would write it.
+std::string typeCell(const ParamInfo& p) {
+  switch (p.type) {
+    case ParamType::Double:
+      return "number";
+    case ParamType::Int:
+      return "integer";
+    case ParamType::Bool:
+      return "boolean";
+    case ParamType::String:
+      return "string";
+    case ParamType::Choice: {
+      std::string out;
+      for (const std::string& c : p.choices)
+        out += (out.empty() ? "" : " \\| ") + code("\"" + c + "\"");
+      return out;
+    }
+    case ParamType::Vec2:
+      return "[number, number]";
+  }
+  return {};
+}
+
+// Whether and how the GUI may change the key.
+const char* editCell(const ParamInfo& p) {
+  if (p.live_editable) return "live";
+  if (p.needs_rebuild) return "rebuild";
+  return "-";
+}
+
+}  // namespace
+
+// A fixed preamble, then the table in parameter-table order.
+std::string sceneReferenceMarkdown() {
+  std::string out =
+      "# Scene file reference\n"
+      "\n"
+      "Generated from the parameter table in `solver/scene_params.cpp` by `rbcflow keys`; do not\n"
+      "edit by hand, regenerate with `rbcflow keys > docs/scene-reference.md`.\n"
+      "\n"
+      "A scene is a TOML file. Each key below is written in its section: `domain.dx` is `dx` "
+      "under\n"
+      "`[domain]`. Any other key or section is an error. Integers are accepted where numbers are\n"
+      "expected. `rbcflow run --set key.path=value` overrides a key, e.g. `--set time.dt=1e-6` or\n"
+      "`--set boundary.top.type=wall`. Keys marked *required* have no default.\n"
+      "\n"
+      "Edit: *live* keys can change while a simulation runs; *rebuild* keys rebuild the "
+      "particles;\n"
+      "`-` keys are fixed for a run.\n"
+      "\n"
+      "| Key | Type | Unit | Range | Default | Edit | Description |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const ParamInfo& p : sceneParams()) {
+    out += "| " + code(p.key) + " | " + typeCell(p) + " | " + cell(p.unit) + " | " +
+           cell(p.range.text()) + " | " + (p.required ? "*required*" : cell(code(p.default_text))) +
+           " | " + editCell(p) + " | " + cell(p.doc) +
+           (p.required_reason.empty() ? "" : " (required: " + cell(p.required_reason) + ")") +
+           " |\n";
+  }
+  return out;
+}
+
+}  // namespace rbcflow
