@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
 
   RunOptions run;
   auto* c_run = cli.add_subcommand("run", "Run a scene; writes scene.resolved.toml and diagnostics.h5");
-  c_run->add_option("scene", run.scene, "Scene file (TOML)")->required()->check(CLI::ExistingFile);
+  c_run->add_option("scene", run.scene, "Scene file (TOML)")->required();
   c_run->add_option("--out", run.out, "Output folder (default: out/<scene name>)");
   c_run->add_option("--set", run.overrides, "Override a scene key: key.path=value (repeatable)");
   c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")

@@ -523,4 +523,15 @@ std::string formatTomlValue(const ParamValue& v) {
       v);
 }
 
+bool paramApplies(const ParamInfo& p, const SceneSpec& s) {
+  const std::pair<const char*, const SideSpec*> sides[] = {
+      {"boundary.left.velocity", &s.left},
+      {"boundary.right.velocity", &s.right},
+      {"boundary.bottom.velocity", &s.bottom},
+      {"boundary.top.velocity", &s.top}};
+  for (const auto& [key, side] : sides)
+    if (p.key == key) return side->type == SideType::Wall;
+  return true;
+}
+
 }  // namespace rbcflow

@@ -72,6 +72,10 @@ const std::vector<ParamInfo>& sceneParams();
 const std::vector<std::string>& sceneSections();
 
 // The entry with exactly this key path, or nullptr.
+// False for a key that has no meaning in this scene (the velocity of a periodic side), which the
+// resolved scene therefore leaves out.
+bool paramApplies(const ParamInfo& p, const SceneSpec& s);
+
 const ParamInfo* findSceneParam(std::string_view key);
 
 // True for a known section path such as "fluid" or "fluid.plasma".

@@ -47,6 +47,7 @@ std::string writeSceneToml(const SceneSpec& s) {
       section = p.section();
       lines.clear();
     }
+    if (!paramApplies(p, s)) continue;
     lines.push_back({p.name() + " = " + formatTomlValue(p.get(s, 0)), "[" + p.unit + "] " + p.doc});
   }
   flushSection(out, section, lines);

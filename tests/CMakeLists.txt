@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(rbcflow_tests
+  test_cli.cpp
   test_eos.cpp
   test_h5_output.cpp
   test_kernel.cpp
@@ -11,5 +12,7 @@ add_executable(rbcflow_tests
 )
 target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE
-  RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RBCFLOW_BINARY="$<TARGET_FILE:rbcflow>")
+add_dependencies(rbcflow_tests rbcflow)
 gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60)
