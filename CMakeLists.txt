@@ -30,6 +30,7 @@ endif()
 
 add_subdirectory(solver)
 add_subdirectory(app)
+add_subdirectory(bench)
 
 if(RBCFLOW_TESTS)
   enable_testing()

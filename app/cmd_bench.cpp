@@ -87,7 +87,8 @@ int benchCommand(const BenchOptions& o) {
     std::fflush(stdout);
   }
 
-  // Memory: resident size added by a simulation at 1x and 4x the particle count.
+  // Memory at 1x and 4x the particle count: the solver's own arrays (exact) and the resident
+  // size the simulation added (approximate: the allocator reuses freed pages).
   nlohmann::json mem = nlohmann::json::array();
   for (int columns : {256, 1024}) {
     const double before = residentMiB();
@@ -96,17 +97,18 @@ int benchCommand(const BenchOptions& o) {
     const double added = residentMiB() - before;
     const double n = static_cast<double>(sim.particles().size());
     mem.push_back({{"particles", sim.particles().size()},
-                   {"rss_added_mib", added},
-                   {"bytes_per_particle", added * 1024 * 1024 / n}});
+                   {"solver_mib", sim.memoryBytes() / (1024.0 * 1024.0)},
+                   {"solver_bytes_per_particle", sim.memoryBytes() / n},
+                   {"rss_added_mib", added}});
   }
   if (o.json) {
     std::printf("%s\n", nlohmann::json({{"case", "memory"}, {"sizes", mem},
                                          {"peak_rss_mib", peakMiB()}}).dump().c_str());
   } else {
     for (const auto& m : mem)
-      std::printf("memory: %6d particles  +%.1f MiB  (%.0f bytes/particle)\n",
-                  m["particles"].get<int>(), m["rss_added_mib"].get<double>(),
-                  m["bytes_per_particle"].get<double>());
+      std::printf("memory: %6d particles  solver arrays %.1f MiB (%.0f bytes/particle), "
+                  "resident +%.1f MiB\n", m["particles"].get<int>(), m["solver_mib"].get<double>(),
+                  m["solver_bytes_per_particle"].get<double>(), m["rss_added_mib"].get<double>());
     std::printf("peak RSS %.1f MiB\n", peakMiB());
   }
   return kExitOk;

@@ -98,7 +98,8 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
     offsets_[i + 1] = c;
   }
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-  nbr_.resize(offsets_[n]);
+  // Fresh vectors of the exact size: resize() would keep up to twice the memory after growth.
+  nbr_ = std::vector<std::uint32_t>(offsets_[n]);
   wall_begin_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -122,7 +123,7 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
     }
     block_begin_[b + 1] = block_begin_[b] + len * kBlock;
   }
-  block_pairs_.resize(block_begin_[nb]);
+  block_pairs_ = std::vector<std::uint32_t>(block_begin_[nb]);
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < nb; ++b) {
     const std::size_t len = (block_begin_[b + 1] - block_begin_[b]) / kBlock;
@@ -137,6 +138,13 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
 
   x_at_build_ = x;
   ++builds_;
+}
+
+std::size_t NeighborList::memoryBytes() const {
+  return offsets_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t) +
+         wall_begin_.capacity() * sizeof(std::uint32_t) +
+         block_begin_.capacity() * sizeof(std::size_t) +
+         block_pairs_.capacity() * sizeof(std::uint32_t) + x_at_build_.capacity() * sizeof(Vec2);
 }
 
 bool NeighborList::needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const {

@@ -40,6 +40,7 @@ class NeighborList {
   const std::vector<std::uint32_t>& blockPairs() const { return block_pairs_; }
 
   std::size_t builds() const { return builds_; }
+  std::size_t memoryBytes() const;
   std::size_t pairs() const { return nbr_.size(); }
 
  private:

@@ -139,6 +139,16 @@ void Simulation::refresh() {
   computeForces();
 }
 
+std::size_t Simulation::memoryBytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  const Particles& p = p_;
+  const SavedState& g = last_good_;
+  return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
+         bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
+         bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
+         bytes(vol_) + bytes(g.x) + bytes(g.v) + bytes(g.rho) + bytes(g.p) + nl_.memoryBytes();
+}
+
 void Simulation::resetStageTimes() {
   for (auto& s : stages_) s.seconds = 0, s.calls = 0;
 }
@@ -176,8 +186,10 @@ void Simulation::densityStage() {
   const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
   // The kernel factors of every fluid pair are kept for the force stage (same positions).
-  pair_f_.resize(nl_.blockPairs().size());
-  pair_g_.resize(nl_.blockPairs().size());
+  if (pair_f_.size() != nl_.blockPairs().size()) {
+    pair_f_ = std::vector<double>(nl_.blockPairs().size());  // exact size, see NeighborList
+    pair_g_ = std::vector<double>(nl_.blockPairs().size());
+  }
   double* PF = pair_f_.data();
   double* PG = pair_g_.data();
   const MinImage mi(box_);

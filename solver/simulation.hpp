@@ -96,6 +96,8 @@ class Simulation {
   const NeighborList& neighbors() const { return nl_; }
 
   const std::vector<StageTime>& stageTimes() const { return stages_; }
+  // Bytes held by the particle arrays, neighbour lists and per-pair caches (capacity).
+  std::size_t memoryBytes() const;
   void resetStageTimes();
 
  private:

@@ -7,6 +7,7 @@ add_executable(rbcflow_tests
   test_h5_output.cpp
   test_kernel.cpp
   test_neighbors.cpp
+  test_readme.cpp
   test_scene.cpp
   test_simulation.cpp
 )
