@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "solver/membrane.hpp"
+
 namespace rbcflow::app {
 
 // Exit codes shared by every command.
@@ -38,5 +40,12 @@ struct BenchOptions {
 int benchCommand(const BenchOptions& o);
 
 int keysCommand();
+
+struct ShapeOptions {
+  double radius = kHealthyRadius;         // initial circle radius r_c [m]
+  double area_ratio = kHealthyAreaRatio;  // s* = target area / circle area [-]
+  bool json = false;
+};
+int shapeCommand(const ShapeOptions& o);
 
 }  // namespace rbcflow::app

@@ -1,4 +1,4 @@
-// rbcflow: the command line. Subcommands: run, check, validate, bench, keys.
+// rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -42,6 +42,14 @@ int main(int argc, char** argv) {
 
   auto* c_keys = cli.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
+  ShapeOptions shape;
+  auto* c_shape = cli.add_subcommand("shape", "Rest shape of a cell membrane: length, thickness, area");
+  c_shape->add_option("--radius", shape.radius, "Initial circle radius r_c [m] (default 2.8e-6)")
+      ->check(CLI::Range(1e-7, 1e-4));
+  c_shape->add_option("--area-ratio", shape.area_ratio, "Target area / circle area s* (default 0.54)")
+      ->check(CLI::Range(0.3, 1.0));
+  c_shape->add_flag("--json", shape.json, "One JSON object, SI units");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,6 +63,7 @@ int main(int argc, char** argv) {
     if (*c_val) return validateCommand(val);
     if (*c_bench) return benchCommand(bench);
     if (*c_keys) return keysCommand();
+    if (*c_shape) return shapeCommand(shape);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

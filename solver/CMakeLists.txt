@@ -3,6 +3,7 @@ add_library(rbcflow_solver
   analytic.cpp
   derived.cpp
   h5_output.cpp
+  membrane.cpp
   neighbor_list.cpp
   scene_params.cpp
   scene_parse.cpp

@@ -6,6 +6,7 @@ add_executable(rbcflow_tests
   test_eos.cpp
   test_h5_output.cpp
   test_kernel.cpp
+  test_membrane.cpp
   test_neighbors.cpp
   test_readme.cpp
   test_scene.cpp
