@@ -6,6 +6,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "solver/types.hpp"
 
@@ -31,6 +32,20 @@ struct PhaseSpec {
   double viscosity = 1e-3;   // dynamic viscosity mu [Pa s]
 };
 
+// One red blood cell (model.md §3): a ring of membrane nodes on its rest shape, cytoplasm inside.
+struct CellSpec {
+  Vec2 center{0.0, 0.0};         // centre of the rest shape [m]
+  double orientation = 90.0;     // angle of the long axis from +x [deg]; 90 = upright
+  double radius = 2.8e-6;        // initial circle radius r_c [m]
+  double area_ratio = 0.54;      // s* = target area / circle area [-]
+  double k_l = 5e-8;             // stretching constant K_l (paper Eq. 1) [J/m]
+  double k_b = 5e-10;            // bending constant K_b (paper Eq. 2) [J/m]
+  double k_s = 1e-5;             // area penalty K_s (paper Eq. 3) [J/m]
+};
+
+// How the plasma is driven (model.md §4).
+enum class DriveMode { Uniform, InletBand };
+
 // How the density of a particle is obtained (model.md §2).
 enum class DensityMode { Summation };
 
@@ -49,12 +64,32 @@ struct SceneSpec {
   SideSpec bottom{SideType::Wall, {0, 0}};
   SideSpec top{SideType::Wall, {0, 0}};
 
+  // [stenosis]: both walls narrow smoothly to a throat (model.md §4); none when throat = 0.
+  // Wall half-gap: D/2 - (D - d)/4 (1 + cos(2 pi (x - center) / length)) for |x - center| < length/2.
+  double stenosis_throat = 0.0;  // throat diameter d [m]; 0 = straight channel
+  double stenosis_length = 0.0;  // length of the constriction along x [m]
+  double stenosis_center = 0.0;  // x of the throat [m]
+
   // [fluid.plasma], [fluid.cytoplasm]
   PhaseSpec plasma{1025.0, 1e-3};
   PhaseSpec cytoplasm{1050.0, 1e-3};
 
+  // [fluid.membrane]: membrane nodes are SPH particles too
+  PhaseSpec membrane{1098.0, 1e-3};
+
   // [drive]
-  Vec2 body_force{0.0, 0.0};  // uniform body force per unit mass on the plasma [m/s^2]
+  DriveMode drive_mode = DriveMode::Uniform;
+  Vec2 body_force{0.0, 0.0};   // uniform mode: body force per unit mass on the plasma [m/s^2]
+  double pressure_drop = 0.0;  // inlet_band mode: inlet pressure, outlet 0 [Pa]
+  double band_width = 1e-6;    // inlet_band mode: width of the band at x = 0 [m]
+
+  // [repulsion]: Lennard-Jones repulsion of paper Eq. 8 (fluid-membrane, membrane-membrane of
+  // different cells, membrane-wall)
+  double repulsion_strength = 0.0;  // D [m^2/s^2]; 0 = expected_speed^2
+  double repulsion_range = 0.0;     // r0 [m]; 0 = dx
+
+  // [[cells]]
+  std::vector<CellSpec> cells;
 
   // [sph]
   double h_factor = 1.2;            // smoothing length h = h_factor * dx [-]
