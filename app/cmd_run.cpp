@@ -70,6 +70,9 @@ int keysCommand() {
 }
 
 int runCommand(const RunOptions& o) {
+  // Ctrl-C from here on stops between steps; before the first step it stops after set-up.
+  g_interrupted = false;
+  auto previous = std::signal(SIGINT, onSigint);
   auto spec = loadScene(o.scene, o.overrides);
   if (!spec) return kExitBadInput;
   if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -81,8 +84,10 @@ int runCommand(const RunOptions& o) {
   fs::create_directories(out, ec);
   if (ec) {
     std::fprintf(stderr, "%s: cannot create output folder (%s)\n", out.c_str(), ec.message().c_str());
-    return kExitBadInput;
+    return kExitFailure;
   }
+  // A state file from an earlier failed run in this folder would look like this run's.
+  fs::remove(out / "last_good.h5", ec);
   const std::string resolved = writeSceneToml(*spec);
   writeText(out / "scene.resolved.toml", resolved);
   DiagnosticsFile diag((out / "diagnostics.h5").string(), resolved);
@@ -91,11 +96,16 @@ int runCommand(const RunOptions& o) {
   std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s\n",
                o.scene.c_str(), sim.particles().n_fluid,
                sim.particles().size() - sim.particles().n_fluid, sim.derived().h, sim.derived().c0);
-  diag.append(sim.diagnostics());
+  // One diagnostics row per step at most (a failure on an output step must not repeat it).
+  std::uint64_t last_row = ~std::uint64_t{0};
+  auto appendRow = [&] {
+    if (sim.stepCount() == last_row) return;
+    diag.append(sim.diagnostics());
+    last_row = sim.stepCount();
+  };
+  appendRow();
 
   // Step to each output time; Ctrl-C stops between steps with every file closed and valid.
-  g_interrupted = false;
-  auto previous = std::signal(SIGINT, onSigint);
   Progress progress(spec->end_time);
   const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
   std::uint64_t k = 1;
@@ -107,7 +117,7 @@ int runCommand(const RunOptions& o) {
       progress.update(sim.time(), sim.stepCount());
     }
     if (sim.time() >= t_out) {
-      diag.append(sim.diagnostics());
+      appendRow();
       ++k;
     }
   }
@@ -117,7 +127,7 @@ int runCommand(const RunOptions& o) {
   // Report how the run ended.
   if (!ok) {
     const Failure& f = *sim.failure();
-    diag.append(sim.diagnostics());
+    appendRow();
     diag.close("diverged: " + f.message());
     writeSavedState((out / "last_good.h5").string(), sim, "last good state before: " + f.message());
     std::fprintf(stderr, "rbcflow: numerical failure: %s\n  last good state (step %llu, t = %g s) "
@@ -127,7 +137,7 @@ int runCommand(const RunOptions& o) {
     return kExitNumerical;
   }
   if (g_interrupted) {
-    diag.append(sim.diagnostics());
+    appendRow();
     diag.close("interrupted at t = " + std::to_string(sim.time()) + " s");
     std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid\n", sim.time(),
                  (out / "diagnostics.h5").c_str());

@@ -65,7 +65,9 @@ int validateCommand(const ValidateOptions& o) {
         if (r.steady && res == 40 && r.l2_rel > Targets::kSteadyAt40) met = false;
         if (r.steady && res == 20 && r.l2_rel > Targets::kSteadyAt20) met = false;
         if (res >= 40 && r.l2_rel > Targets::kTransient) met = false;
-        if (coarser && r.l2_rel >= coarser->l2_rel) met = false;
+        // An error at round-off (the linear steady Couette profile) cannot fall any further.
+        constexpr double kNoiseFloor = 1e-5;
+        if (coarser && r.l2_rel >= coarser->l2_rel && coarser->l2_rel > kNoiseFloor) met = false;
         rows.push_back(r);
       });
       coarser_rows = rows;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace rbcflow {
 
@@ -12,17 +13,21 @@ const char* dtLimitName(DtLimit l) {
     case DtLimit::Acoustic: return "acoustic";
     case DtLimit::Viscous: return "viscous";
     case DtLimit::BodyForce: return "body_force";
+    case DtLimit::Membrane: return "membrane";
   }
   return "?";
 }
 
-double DtLimits::smallest() const { return std::min({acoustic, viscous, body_force}); }
+double DtLimits::smallest() const {
+  return std::min({acoustic, viscous, body_force, membrane});
+}
 
 DtLimit DtLimits::binding() const {
   const double m = smallest();
   if (m == acoustic) return DtLimit::Acoustic;
   if (m == viscous) return DtLimit::Viscous;
-  return DtLimit::BodyForce;
+  if (m == body_force) return DtLimit::BodyForce;
+  return DtLimit::Membrane;
 }
 
 DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
@@ -32,22 +37,62 @@ DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
   l.acoustic = d.c0 > 0 ? 0.25 * d.h / (d.c0 + vmax) : inf;
   // Viscous diffusion limit, the tightest phase.
   l.viscous = inf;
-  for (const PhaseSpec* p : {&s.plasma, &s.cytoplasm})
+  for (const PhaseSpec* p : presentPhases(s))
     if (p->viscosity > 0) l.viscous = std::min(l.viscous, 0.125 * d.h * d.h * p->density / p->viscosity);
   // Body-force limit.
-  const double f = s.body_force.norm();
+  const double f = driveForce(s).norm();
   l.body_force = f > 0 ? 0.25 * std::sqrt(d.h / f) : inf;
+  // Membrane springs: the period sqrt(m/k) of a node of mass rho_m dx^2 on springs of stiffness
+  // K_l / l0^2 (model.md §1).
+  l.membrane = inf;
+  const double m = s.membrane.density * s.dx * s.dx;
+  for (const CellSpec& c : s.cells) {
+    const double l0 = 2 * std::numbers::pi * c.radius / kMembraneNodes;
+    l.membrane = std::min(l.membrane, 0.5 * std::sqrt(m * l0 * l0 / c.k_l));
+  }
   l.acoustic *= s.cfl;
   l.viscous *= s.cfl;
   l.body_force *= s.cfl;
+  l.membrane *= s.cfl;
   return l;
+}
+
+Vec2 driveForce(const SceneSpec& s) {
+  if (s.drive_mode == DriveMode::Uniform) return s.body_force;
+  return Vec2(s.band_width > 0 ? s.pressure_drop / (s.plasma.density * s.band_width) : 0.0, 0.0);
+}
+
+std::vector<const PhaseSpec*> presentPhases(const SceneSpec& s) {
+  if (s.cells.empty()) return {&s.plasma};
+  return {&s.plasma, &s.cytoplasm, &s.membrane};
+}
+
+// Sound speed after Morris, Fox & Zhu (1997): with delta = 1/factor^2 the allowed density
+// variation, c0^2 >= max(U^2, nu U / L, |f| L, dP / rho) / delta, so that neither the flow speed,
+// the viscous stress, the body force nor the driving pressure compresses the fluid by more than
+// delta. L is the smallest walled extent (the height for a channel).
+double soundSpeed(const SceneSpec& s) {
+  const double delta = 1.0 / (s.sound_speed_factor * s.sound_speed_factor);
+  const double u = s.expected_speed;
+  double walled = HUGE_VAL;
+  if (s.bottom.type == SideType::Wall) walled = std::min(walled, s.height);
+  if (s.left.type == SideType::Wall) walled = std::min(walled, s.length);
+  if (!std::isfinite(walled)) walled = std::min(s.length, s.height);
+  double c2 = u * u;
+  for (const PhaseSpec* p : presentPhases(s)) {
+    if (p->density <= 0) continue;
+    c2 = std::max(c2, p->viscosity / p->density * u / walled);
+    c2 = std::max(c2, s.pressure_drop / p->density);
+  }
+  c2 = std::max(c2, s.body_force.norm() * walled);
+  return std::sqrt(c2 / delta);
 }
 
 Derived derive(const SceneSpec& s) {
   Derived d;
   d.h = s.h_factor * s.dx;
   d.support = 2.0 * d.h;
-  d.c0 = s.sound_speed_factor * s.expected_speed;
+  d.c0 = soundSpeed(s);
   d.wall_layers = s.dx > 0 ? static_cast<int>(std::ceil(d.support / s.dx)) : 0;
   d.nx = s.dx > 0 ? static_cast<int>(std::lround(s.length / s.dx)) : 0;
   d.ny = s.dx > 0 ? static_cast<int>(std::lround(s.height / s.dx)) : 0;

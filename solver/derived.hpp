@@ -3,19 +3,21 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "solver/scene_spec.hpp"
 
 namespace rbcflow {
 
 // The stability limits of model.md §2; `binding` names the smallest.
-enum class DtLimit : int { Fixed = 0, Acoustic = 1, Viscous = 2, BodyForce = 3 };
+enum class DtLimit : int { Fixed = 0, Acoustic = 1, Viscous = 2, BodyForce = 3, Membrane = 4 };
 const char* dtLimitName(DtLimit l);
 
 struct DtLimits {
   double acoustic = 0;    // 0.25 h / (c0 + |v|max) [s]
   double viscous = 0;     // 0.125 h^2 rho0 / mu, smallest over the phases [s]
   double body_force = 0;  // 0.25 sqrt(h / |f|max) [s]; infinity without a body force
+  double membrane = 0;    // 0.5 sqrt(m / k), k = K_l / l0^2, stiffest cell [s]; inf without cells
   double smallest() const;
   DtLimit binding() const;
 };
@@ -23,13 +25,23 @@ struct DtLimits {
 struct Derived {
   double h = 0;            // smoothing length [m]
   double support = 0;      // kernel support radius 2h [m]
-  double c0 = 0;           // artificial sound speed [m/s]
+  double c0 = 0;           // artificial sound speed [m/s], soundSpeed()
   int wall_layers = 0;     // wall particle layers, enough to cover the support
   int nx = 0, ny = 0;      // fluid lattice size
   DtLimits limits;         // at rest (|v|max = expected speed)
 };
 
 Derived derive(const SceneSpec& s);
+
+// The phases that have particles in this scene: plasma, and cytoplasm and membrane with cells.
+std::vector<const PhaseSpec*> presentPhases(const SceneSpec& s);
+
+// Artificial sound speed c0 [m/s] (see derived.cpp for the criterion).
+double soundSpeed(const SceneSpec& s);
+
+// Body force per unit mass the drive puts on plasma [m/s^2]: the uniform body force, or
+// pressure_drop / (rho0 band_width) in +x inside the inlet band.
+Vec2 driveForce(const SceneSpec& s);
 
 // Limits for the current largest speed [m/s]; scene values otherwise.
 DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax);

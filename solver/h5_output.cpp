@@ -72,7 +72,7 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
     m.t = makeSeries(m.global, "t", D, "s", "simulated time");
     m.dt = makeSeries(m.global, "dt", D, "s", "last time step");
     m.binding = makeSeries(m.global, "binding_limit", H5::PredType::NATIVE_INT, "-",
-                           "limit that set dt: 0 fixed, 1 acoustic, 2 viscous, 3 body_force");
+                           "limit that set dt: 0 fixed, 1 acoustic, 2 viscous, 3 body_force, 4 membrane");
     m.ke = makeSeries(m.global, "kinetic_energy", D, "J/m", "fluid kinetic energy per unit depth");
     m.rho_dev = makeSeries(m.global, "max_density_deviation", D, "-", "max |rho/rho0 - 1|");
     m.flow = makeSeries(m.global, "flow_rate", D, "m^2/s",

@@ -42,6 +42,10 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
         lo = std::min(lo, p[k]);
         hi = std::max(hi, p[k]);
       }
+      // Wall layers lie within 2 r_list of the box; a runaway particle beyond that (only after a
+      // blow-up) is put in an edge cell instead of growing the grid without bound.
+      lo = std::max(lo, -2 * r_list);
+      hi = std::min(hi, box.size[k] + 2 * r_list);
     }
     g.lo[k] = lo;
     // On a periodic axis the cells must tile the box exactly and be at least r_list wide.

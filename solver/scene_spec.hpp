@@ -32,6 +32,9 @@ struct PhaseSpec {
   double viscosity = 1e-3;   // dynamic viscosity mu [Pa s]
 };
 
+// Nodes of every membrane ring (paper §2.1).
+constexpr int kMembraneNodes = 88;
+
 // One red blood cell (model.md §3): a ring of membrane nodes on its rest shape, cytoplasm inside.
 struct CellSpec {
   Vec2 center{0.0, 0.0};         // centre of the rest shape [m]

@@ -51,6 +51,7 @@ Simulation::Simulation(const SceneSpec& spec)
   eta2_ = 0.01 * d_.h * d_.h;
   skin_ = spec.neighbor_skin * spec.dx;
   seed();
+  v_eval_ = p_.v;
   nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
   computeForces();
   last_dt_ = nextDt();
@@ -135,6 +136,7 @@ DtLimit Simulation::nextDtLimit() const {
 }
 
 void Simulation::refresh() {
+  v_eval_ = p_.v;
   nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
   computeForces();
 }
@@ -289,7 +291,7 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
   const std::size_t nf = p_.n_fluid;
   const double f = kernel_.gradFactor(std::sqrt(r2));
   const double rhoi = p_.rho[i], rhoj = p_.rho[j], mj = p_.mass[j];
-  const Vec2& vi = p_.v[i];
+  const Vec2& vi = v_eval_[i];
   PairAccel out;
   // Symmetric pressure term.
   out.pressure = -mj * (p_.p[i] / (rhoi * rhoi) + p_.p[j] / (rhoj * rhoj)) * f * d;
@@ -297,7 +299,7 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
   Vec2 vj;
   double muj, kappa;
   if (j < nf) {
-    vj = p_.v[j];
+    vj = v_eval_[j];
     muj = p_.mu[j];
     kappa = 0.5 * (p_.kappa[i] + p_.kappa[j]);
   } else {
@@ -332,7 +334,7 @@ void Simulation::forceStage() {
   const std::uint32_t* nbr = nl_.nbr().data();
   const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
-  const double* V = p_.v.data()->data();
+  const double* V = v_eval_.data()->data();
   const double *pr = pr_.data(), *vol = vol_.data(), *mass = p_.mass.data();
   const double *mu = p_.mu.data(), *kap = p_.kappa.data();
   const double *PF = pair_f_.data(), *PG = pair_g_.data();
@@ -395,13 +397,22 @@ bool Simulation::step(double dt) {
   last_dt_ = dt;
   const std::size_t nf = p_.n_fluid, n = p_.size();
 
-  // Kick-drift: v(n+1/2) = v(n) + dt/2 a(n); x(n+1) = x(n) + dt v(n+1/2). Walls move rigidly.
+  // Kick-drift: v(n+1/2) = v(n) + dt/2 a(n); x(n+1) = x(n) + dt v(n+1/2). The forces of the
+  // next kick see the predicted v*(n+1) = v(n+1/2) + dt/2 a(n), which makes the velocity-dependent
+  // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
+  // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
   {
     StageTimer tm(stages_[kKickDrift]);
+    const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      if (i < nf) p_.v[i] += 0.5 * dt * p_.a[i];
-      p_.x[i] += dt * p_.v[i];
+      if (i < nf) {
+        p_.v[i] += 0.5 * dt * p_.a[i];
+        v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
+        p_.x[i] += dt * p_.v[i];
+      } else {
+        p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
+      }
       box_.wrap(p_.x[i]);
     }
   }
@@ -421,8 +432,10 @@ bool Simulation::step(double dt) {
   t_ += dt;
   ++step_;
 
-  // Health check every check_interval steps.
-  if (step_ % static_cast<std::uint64_t>(spec_.check_interval) == 0) {
+  // Health check every check_interval steps, and at once when the largest speed says the
+  // integration is running away (so that a blow-up cannot grow for many steps unchecked).
+  const bool runaway = !std::isfinite(vmax_) || vmax_ * dt > 0.5 * d_.h;
+  if (runaway || step_ % static_cast<std::uint64_t>(spec_.check_interval) == 0) {
     StageTimer tm(stages_[kHealth]);
     if (!healthStage()) return false;
     saveGood();
@@ -477,6 +490,21 @@ bool Simulation::healthStage() {
   return true;
 }
 
+PairAccel Simulation::forceTerms(std::size_t i) const {
+  const double s2 = d_.support * d_.support;
+  PairAccel sum{Vec2::Zero(), Vec2::Zero()};
+  for (std::uint32_t j = 0; j < p_.size(); ++j) {
+    if (j == i) continue;
+    const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
+    const double r2 = d.squaredNorm();
+    if (!(r2 < s2)) continue;
+    const PairAccel pa = pairAccel(i, j, d, r2);
+    sum.pressure += pa.pressure;
+    sum.viscous += pa.viscous;
+  }
+  return sum;
+}
+
 // Evaluate each force term on particle i alone, to name the largest in a failure report.
 Failure Simulation::describe(std::size_t i, const std::string& reason) const {
   Failure f;
@@ -487,17 +515,8 @@ Failure Simulation::describe(std::size_t i, const std::string& reason) const {
   f.step = step_;
   f.t = t_;
   // Brute force over all particles: after a blow-up the neighbour lists may be stale.
-  const double s2 = d_.support * d_.support;
-  Vec2 pres = Vec2::Zero(), visc = Vec2::Zero();
-  for (std::uint32_t j = 0; j < p_.size(); ++j) {
-    if (j == i) continue;
-    const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
-    const double r2 = d.squaredNorm();
-    if (!(r2 < s2)) continue;
-    const PairAccel pa = pairAccel(i, j, d, r2);
-    pres += pa.pressure;
-    visc += pa.viscous;
-  }
+  const PairAccel fluid_terms = forceTerms(i);
+  const Vec2 &pres = fluid_terms.pressure, &visc = fluid_terms.viscous;
   const Vec2 body = p_.kind[i] == Kind::Plasma ? spec_.body_force : Vec2::Zero();
   // A non-finite term counts as the largest.
   auto size = [](const Vec2& a) { return a.allFinite() ? a.norm() : HUGE_VAL; };

@@ -95,6 +95,11 @@ class Simulation {
   const Box& box() const { return box_; }
   const NeighborList& neighbors() const { return nl_; }
 
+  // Pressure and viscous acceleration of fluid particle i, summed by brute force over every
+  // particle (no neighbour list): the reference for the vectorised stages, and what a failure
+  // report names.
+  PairAccel forceTerms(std::size_t i) const;
+
   const std::vector<StageTime>& stageTimes() const { return stages_; }
   // Bytes held by the particle arrays, neighbour lists and per-pair caches (capacity).
   std::size_t memoryBytes() const;
@@ -120,6 +125,7 @@ class Simulation {
   NeighborList nl_;
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
   std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
+  std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]

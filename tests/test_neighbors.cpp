@@ -44,6 +44,28 @@ TEST(NeighborList, MatchesBruteForceWithoutPeriodicity) { expectMatchesBruteForc
 TEST(NeighborList, MatchesBruteForceAcrossPeriodicX) { expectMatchesBruteForce(true, false); }
 TEST(NeighborList, MatchesBruteForceAcrossBothPeriodicAxes) { expectMatchesBruteForce(true, true); }
 
+// A periodic axis only twice the list radius long has two grid cells; each neighbour must still
+// be listed once.
+TEST(NeighborList, PeriodicAxisOfTwoCellsListsEachNeighbourOnce) {
+  Box box;
+  box.size = Vec2(0.8, 3.0);
+  box.periodic[0] = true;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> ux(0, 0.8), uy(0, 3.0);
+  std::vector<Vec2> x(300);
+  for (auto& p : x) p = Vec2(ux(rng), uy(rng));
+  NeighborList nl;
+  nl.build(x, x.size(), box, 0.39);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::set<std::uint32_t> got(nl.nbr().begin() + nl.begin(i), nl.nbr().begin() + nl.end(i));
+    ASSERT_EQ(got.size(), nl.end(i) - nl.begin(i)) << "duplicates in list of " << i;
+    std::size_t expect = 0;
+    for (std::size_t j = 0; j < x.size(); ++j)
+      expect += j != i && box.separation(x[i], x[j]).norm() < 0.39;
+    ASSERT_EQ(got.size(), expect) << i;
+  }
+}
+
 TEST(NeighborList, RebuildsOnlyAfterHalfTheSkin) {
   Box box;
   box.size = Vec2(1, 1);

@@ -49,7 +49,8 @@ TEST(Simulation, PairForcesConserveMomentum) {
 }
 
 // Issue targets at 20 across: steady L2 <= 1 %; the transient rows are held to 2 %, the bound
-// the issue sets from 40 across (measured here: 0.87 % at t = 0.0225 s, 0.43 % steady).
+// the issue sets from 40 across (measured here: 0.75 % at t = 0.0225 s, 0.43 % steady); the
+// convergence test below guards against regressions that stay under these bounds.
 TEST(Simulation, PoiseuilleMatchesSeriesSolutionAt20Across) {
   std::vector<ValidationRow> rows;
   runValidation(ValidationCase::Poiseuille, 20, [&](const ValidationRow& r) { rows.push_back(r); });
@@ -62,11 +63,12 @@ TEST(Simulation, PoiseuilleMatchesSeriesSolutionAt20Across) {
 
 // Couette: the steady profile is linear, which the mirrored wall velocity reproduces exactly up
 // to round-off and the decayed transient (measured 3e-6), so 1e-4 already proves the wall sits
-// at its surface rather than half a spacing out.
+// at its surface rather than half a spacing out (a wall half a spacing off gives ~5 %). The
+// transient rows are held to the issue's 2 % (measured 0.64 % at t = 0.0225 s).
 TEST(Simulation, CouetteMatchesSeriesSolutionAt20Across) {
   std::vector<ValidationRow> rows;
   runValidation(ValidationCase::Couette, 20, [&](const ValidationRow& r) { rows.push_back(r); });
-  for (const auto& r : rows) EXPECT_LT(r.l2_rel, r.steady ? 1e-4 : 0.01) << "t = " << r.t;
+  for (const auto& r : rows) EXPECT_LT(r.l2_rel, r.steady ? 1e-4 : 0.02) << "t = " << r.t;
 }
 
 // The wall treatment is second order: doubling the resolution must cut the steady error by more
@@ -82,22 +84,66 @@ TEST(Simulation, PoiseuilleErrorFallsFasterThanFirstOrder) {
 }
 
 // Every per-particle loop writes only its own particle and reductions use fixed blocks, so the
-// thread count cannot change a single bit.
+// thread count cannot change a single bit. The channel is the benchmark's (12,800 particles, more
+// than ten reduction blocks) run long enough for several neighbour-list rebuilds.
 TEST(Simulation, BitwiseIdenticalForOneAndTwoThreadsAndReruns) {
-  auto runWith = [](int threads) {
-    omp_set_num_threads(threads);
-    Simulation sim(morrisScene(ValidationCase::Poiseuille, 20));
-    for (int s = 0; s < 300; ++s) sim.step();
-    return std::pair(sim.particles().x, sim.particles().v);
+  SceneSpec s;
+  s.dx = 0.2e-6;
+  s.length = 256 * s.dx;
+  s.height = 50 * s.dx;
+  s.plasma = {1025.0, 1e-3};
+  s.body_force = {1e4, 0};
+  s.expected_speed = 0.1;
+  s.end_time = 1.0;
+  s.neighbor_skin = 0.05;  // small skin: rebuilds every few dozen steps
+  struct Result {
+    std::vector<Vec2> x, v;
+    double ke, flow;
+    std::size_t builds;
   };
-  const auto a = runWith(1), b = runWith(2), c = runWith(2);
+  auto runWith = [&](int threads) {
+    omp_set_num_threads(threads);
+    Simulation sim(s);
+    for (int k = 0; k < 400; ++k) sim.step();
+    const GlobalDiagnostics g = sim.diagnostics();
+    return Result{sim.particles().x, sim.particles().v, g.kinetic_energy, g.flow_rate,
+                  sim.neighbors().builds()};
+  };
+  const Result a = runWith(1), b = runWith(2), c = runWith(2);
   omp_set_num_threads(omp_get_num_procs());
-  ASSERT_EQ(a.first.size(), b.first.size());
-  for (std::size_t i = 0; i < a.first.size(); ++i) {
-    EXPECT_EQ(a.first[i], b.first[i]) << i;
-    EXPECT_EQ(a.second[i], b.second[i]) << i;
-    EXPECT_EQ(b.first[i], c.first[i]) << i;
+  EXPECT_GT(a.builds, 3u);  // the comparison covers rebuilt lists
+  EXPECT_EQ(a.ke, b.ke);
+  EXPECT_EQ(a.flow, b.flow);
+  EXPECT_EQ(b.ke, c.ke);
+  ASSERT_EQ(a.x.size(), b.x.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.x.size(); ++i)
+    differ += a.x[i] != b.x[i] || a.v[i] != b.v[i] || b.x[i] != c.x[i] || b.v[i] != c.v[i];
+  EXPECT_EQ(differ, 0u);
+}
+
+// The vectorised, blocked stages must give the accelerations of the plain formula (paper Eq. 5
+// with the mirrored wall velocity and kappa), summed by brute force over all particles, on a
+// disordered state; they differ only by summation order (1e-12 relative).
+TEST(Simulation, VectorisedStagesMatchTheBruteForceFormula) {
+  SceneSpec s = morrisScene(ValidationCase::Couette, 20);
+  Simulation sim(s);
+  Particles& p = sim.state();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (std::size_t i = 0; i < p.n_fluid; ++i) {
+    p.x[i] += s.dx * Vec2(u(rng), u(rng));
+    p.v[i] = 2.5e-5 * Vec2(u(rng), u(rng));
   }
+  sim.refresh();
+  double worst = 0, scale = 0;
+  for (std::size_t i = 0; i < p.n_fluid; ++i) {
+    const PairAccel ref = sim.forceTerms(i);
+    worst = std::max(worst, (p.a[i] - (ref.pressure + ref.viscous)).norm());
+    scale = std::max(scale, (ref.pressure + ref.viscous).norm());
+  }
+  ASSERT_GT(scale, 0);
+  EXPECT_LT(worst, 1e-12 * scale);
 }
 
 // A time step 20x the viscous limit makes the explicit viscous update unstable; the watchdog
