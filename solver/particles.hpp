@@ -1,5 +1,6 @@
 // Particle state as a structure of arrays. All particles of all kinds live in one set of arrays:
-// fluid particles first, wall particles after them (`n_fluid` marks the split).
+// membrane nodes first (`n_membrane`, cell by cell), then plasma and cytoplasm, then walls
+// (`n_fluid` counts everything before the walls: membrane nodes are SPH particles too).
 #pragma once
 
 #include <cstdint>
@@ -20,6 +21,7 @@ struct Particles {
 
   // Constant per particle, (n)
   std::vector<Kind> kind;
+  std::vector<std::int32_t> cell;  // cell of a membrane node or cytoplasm particle, -1 otherwise
   std::vector<double> mass;   // mass per unit depth [kg/m]
   std::vector<double> rho0;   // rest density [kg/m^3]
   std::vector<double> mu;     // dynamic viscosity [Pa s]
@@ -30,6 +32,7 @@ struct Particles {
   std::vector<double> wall_depth;       // distance behind the wall surface [m]
 
   std::size_t n_fluid = 0;
+  std::size_t n_membrane = 0;
 
   std::size_t size() const { return x.size(); }
   bool isFluid(std::size_t i) const { return i < n_fluid; }
@@ -42,6 +45,7 @@ struct Particles {
     p.resize(n, 0.0);
     kappa.resize(n, 1.0);
     kind.resize(n, Kind::Plasma);
+    cell.resize(n, -1);
     mass.resize(n, 0.0);
     rho0.resize(n, 0.0);
     mu.resize(n, 0.0);

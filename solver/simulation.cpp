@@ -1,8 +1,12 @@
 #include "solver/simulation.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <numbers>
 #include <sstream>
 
 #include "solver/eos.hpp"
@@ -13,7 +17,9 @@ namespace rbcflow {
 namespace {
 
 enum Side : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
-enum StageId : int { kKickDrift, kNeighbors, kDensity, kWallPressure, kForces, kKick, kHealth };
+enum StageId : int {
+  kKickDrift, kNeighbors, kDensity, kWallPressure, kForces, kMembrane, kRepulsion, kKick, kHealth
+};
 
 // Times one stage into its StageTime slot.
 class StageTimer {
@@ -41,8 +47,8 @@ std::string Failure::message() const {
 
 Simulation::Simulation(const SceneSpec& spec)
     : spec_(spec), d_(derive(spec)), kernel_(d_.h) {
-  stages_ = {{"kick_drift"}, {"neighbors"}, {"density"}, {"wall_pressure"},
-             {"forces"},     {"kick"},      {"health"}};
+  stages_ = {{"kick_drift"}, {"neighbors"}, {"density"},   {"wall_pressure"}, {"forces"},
+             {"membrane"},   {"repulsion"}, {"kick"},      {"health"}};
   box_.size = Vec2(spec.length, spec.height);
   box_.periodic[0] = spec.left.type == SideType::Periodic;
   box_.periodic[1] = spec.bottom.type == SideType::Periodic;
@@ -50,34 +56,99 @@ Simulation::Simulation(const SceneSpec& spec)
                     spec.top.velocity};
   eta2_ = 0.01 * d_.h * d_.h;
   skin_ = spec.neighbor_skin * spec.dx;
+  repulsion_d_ = spec.repulsion_strength > 0 ? spec.repulsion_strength
+                                             : spec.expected_speed * spec.expected_speed;
+  repulsion_r0_ = spec.repulsion_range > 0 ? spec.repulsion_range : spec.dx;
   seed();
   v_eval_ = p_.v;
   nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  normaliseMasses();
   computeForces();
   last_dt_ = nextDt();
   last_limit_ = nextDtLimit();
   saveGood();
 }
 
-// Fluid on the lattice (i+1/2, j+1/2) dx; wall layers continue the lattice behind each wall so
-// that the wall surface lies exactly half a spacing from the first fluid row.
+namespace {
+// Point-in-polygon by the crossing rule.
+bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2 &a = poly[i], &b = poly[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) &&
+        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+}  // namespace
+
+// Cells: each rest shape (paper §2.1) rotated to its orientation and placed at its centre; the
+// nodes are the membrane particles, cell after cell.
+void Simulation::seedCells(std::vector<Vec2>& mx, std::vector<std::int32_t>& mcell) {
+  std::map<std::pair<double, double>, RestShape> shapes;  // by (radius, area ratio)
+  for (std::size_t c = 0; c < spec_.cells.size(); ++c) {
+    const CellSpec& cs = spec_.cells[c];
+    Cell cell;
+    cell.params = {cs.k_l, cs.k_b, cs.k_s, 2 * std::numbers::pi * cs.radius / kMembraneNodes,
+                   cs.area_ratio * std::numbers::pi * cs.radius * cs.radius};
+    auto key = std::pair(cs.radius, cs.area_ratio);
+    if (!shapes.count(key)) shapes[key] = restShape(cs.radius, cs.area_ratio, cell.params);
+    const RestShape& rs = shapes[key];
+    const double phi = cs.orientation * std::numbers::pi / 180.0;
+    const Eigen::Rotation2D<double> rot(phi);
+    std::vector<Vec2> poly;
+    for (const Vec2& node : rs.nodes) poly.push_back(cs.center + rot * node);
+    cell.first = mx.size();
+    cell.count = poly.size();
+    cell.area0 = ringArea(poly.data(), poly.size());
+    cell.perimeter0 = ringPerimeter(poly.data(), poly.size());
+    for (Vec2 x : poly) {
+      box_.wrap(x);
+      mx.push_back(x);
+      mcell.push_back(static_cast<std::int32_t>(c));
+    }
+    cells_.push_back(cell);
+    cell_polygons_.push_back(std::move(poly));
+  }
+}
+
+// Membrane nodes first; then plasma and cytoplasm on the lattice (i+1/2, j+1/2) dx, without the
+// lattice points closer than 0.9 r0 to a membrane node (so that no fluid particle starts inside
+// the repulsion range); then wall layers that continue the lattice behind each wall, so that the
+// wall surface lies exactly half a spacing from the first fluid row.
 void Simulation::seed() {
   const double dx = spec_.dx;
   const int nx = d_.nx, ny = d_.ny, nl = d_.wall_layers;
   const bool wall_x = !box_.periodic[0], wall_y = !box_.periodic[1];
 
-  // Number density of the perfect lattice, so that mass = rho0 / sigma gives rho = rho0 at rest.
-  double sigma = 0;
-  const int reach = static_cast<int>(std::ceil(d_.support / dx)) + 1;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b) sigma += kernel_.w(dx * std::hypot(a, b));
+  std::vector<Vec2> mx;
+  std::vector<std::int32_t> mcell;
+  seedCells(mx, mcell);
 
-  std::vector<Vec2> fx, wx;
+  // Lattice fluid: inside a cell it is that cell's cytoplasm, outside it is plasma.
+  std::vector<Vec2> fx;
+  std::vector<std::int32_t> fcell;
+  const double keep_out2 = 0.81 * repulsion_r0_ * repulsion_r0_;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Vec2 q((i + 0.5) * dx, (j + 0.5) * dx);
+      bool near = false;
+      for (const Vec2& m : mx) near |= box_.separation(q, m).squaredNorm() < keep_out2;
+      if (near) continue;
+      std::int32_t in = -1;
+      for (std::size_t c = 0; c < cells_.size() && in < 0; ++c) {
+        const Vec2 centre = spec_.cells[c].center;
+        if (insidePolygon(cell_polygons_[c], centre + box_.separation(q, centre)))
+          in = static_cast<std::int32_t>(c);
+      }
+      fx.push_back(q);
+      fcell.push_back(in);
+    }
+
+  std::vector<Vec2> wx;
   std::vector<std::uint8_t> wside;
   std::vector<double> wdepth;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) fx.emplace_back((i + 0.5) * dx, (j + 0.5) * dx);
-
   // Bottom and top walls (they also own the corners of a closed box).
   if (wall_y) {
     const int i0 = wall_x ? -nl : 0, i1 = wall_x ? nx + nl : nx;
@@ -104,25 +175,56 @@ void Simulation::seed() {
       }
   }
 
-  // Fill the arrays: fluid first (all plasma for now), then walls.
-  const std::size_t nf = fx.size(), n = nf + wx.size();
+  // Fill the arrays. Masses are set from the initial number density below (normaliseMasses).
+  const std::size_t nm = mx.size(), nf = nm + fx.size(), n = nf + wx.size();
   p_.resize(n);
+  p_.n_membrane = nm;
   p_.n_fluid = nf;
-  const PhaseSpec& ph = spec_.plasma;
-  const double b = ph.density * d_.c0 * d_.c0 / 7.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool fluid = i < nf;
-    p_.x[i] = fluid ? fx[i] : wx[i - nf];
-    p_.kind[i] = fluid ? Kind::Plasma : Kind::Wall;
-    p_.rho0[i] = ph.density;
-    p_.rho[i] = ph.density;
-    p_.mass[i] = ph.density / sigma;
+  auto setPhase = [&](std::size_t i, Kind k, const PhaseSpec& ph) {
+    p_.kind[i] = k;
+    p_.rho0[i] = p_.rho[i] = ph.density;
     p_.mu[i] = ph.viscosity;
-    p_.eos_b[i] = b;
-    if (!fluid) p_.v[i] = wall_velocity_[wside[i - nf]];
+    p_.eos_b[i] = ph.density * d_.c0 * d_.c0 / 7.0;
+  };
+  for (std::size_t i = 0; i < nm; ++i) {
+    p_.x[i] = mx[i];
+    p_.cell[i] = mcell[i];
+    setPhase(i, Kind::Membrane, spec_.membrane);
+  }
+  for (std::size_t i = nm; i < nf; ++i) {
+    p_.x[i] = fx[i - nm];
+    p_.cell[i] = fcell[i - nm];
+    if (p_.cell[i] >= 0) setPhase(i, Kind::Cytoplasm, spec_.cytoplasm);
+    else setPhase(i, Kind::Plasma, spec_.plasma);
+  }
+  for (std::size_t i = nf; i < n; ++i) {
+    p_.x[i] = wx[i - nf];
+    setPhase(i, Kind::Wall, spec_.plasma);
+    p_.v[i] = wall_velocity_[wside[i - nf]];
   }
   p_.wall_side = std::move(wside);
   p_.wall_depth = std::move(wdepth);
+}
+
+// Masses from the initial number density, m_i = rho0_i / sum_j W_ij, so that every particle starts
+// at exactly its rest density and zero pressure, also next to membranes where the lattice is cut.
+// Wall particles take the perfect-lattice value.
+void Simulation::normaliseMasses() {
+  const double dx = spec_.dx;
+  double sigma = 0;
+  const int reach = static_cast<int>(std::ceil(d_.support / dx)) + 1;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b) sigma += kernel_.w(dx * std::hypot(a, b));
+  const double s2 = d_.support * d_.support;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    double sum = i < p_.n_fluid ? kernel_.w(0.0) : sigma;
+    if (i < p_.n_fluid)
+      for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+        const double r2 = box_.separation(p_.x[i], p_.x[nl_.nbr()[k]]).squaredNorm();
+        if (r2 < s2) sum += kernel_.w(std::sqrt(r2));
+      }
+    p_.mass[i] = p_.rho0[i] / sum;
+  }
 }
 
 double Simulation::nextDt() const {
@@ -171,6 +273,81 @@ void Simulation::computeForces() {
   {
     StageTimer tm(stages_[kForces]);
     forceStage();
+  }
+  // Cells only: a scene without cells pays nothing for these.
+  if (!cells_.empty()) {
+    {
+      StageTimer tm(stages_[kMembrane]);
+      membraneStage();
+    }
+    {
+      StageTimer tm(stages_[kRepulsion]);
+      repulsionStage();
+    }
+  }
+}
+
+// Membrane positions of one cell made continuous across periodic boundaries (node 0 as it is).
+std::vector<Vec2> Simulation::unwrappedNodes(const Cell& c) const {
+  std::vector<Vec2> u(c.count);
+  u[0] = p_.x[c.first];
+  for (std::size_t k = 1; k < c.count; ++k)
+    u[k] = u[k - 1] + box_.separation(p_.x[c.first + k], p_.x[c.first + k - 1]);
+  return u;
+}
+
+// Ring forces of every cell (paper Eqs. 1-4) as accelerations F/m of its nodes. A bending angle
+// approaching pi, where tan^2(theta/2) diverges, stops the run as a failure of that cell.
+void Simulation::membraneStage() {
+  std::vector<MembraneForces> result(cells_.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    Cell& cell = cells_[c];
+    const std::vector<Vec2> u = unwrappedNodes(cell);
+    std::vector<Vec2> f(cell.count, Vec2::Zero());
+    result[c] = ringForces(u.data(), cell.count, cell.params, f.data());
+    cell.energy = result[c].energy;
+    for (std::size_t k = 0; k < cell.count; ++k) p_.a[cell.first + k] += f[k] / p_.mass[cell.first + k];
+  }
+  for (std::size_t c = 0; c < cells_.size() && !failure_; ++c)
+    if (result[c].min_one_plus_cos < kMinOnePlusCos) {
+      const std::size_t i = cells_[c].first + result[c].sharpest_node;
+      failure_ = describe(i, "bending angle approaching pi (tan^2(theta/2) diverges) in cell " +
+                                 std::to_string(c) + " at node " +
+                                 std::to_string(result[c].sharpest_node));
+    }
+}
+
+// Lennard-Jones repulsion per unit mass (paper Eq. 8):
+//   F_ij = D [(r0/r)^12 - (r0/r)^4] r_ij / r^2 for r < r0,
+// between fluid and membrane particles, between membranes of different cells, and between
+// membranes and walls. Membrane nodes come first in every (sorted) neighbour list, so a fluid
+// particle only looks at the head of its list.
+void Simulation::repulsionStage() {
+  const std::size_t nm = p_.n_membrane, nf = p_.n_fluid;
+  const double r02 = repulsion_r0_ * repulsion_r0_, dd = repulsion_d_;
+  const auto& nbr = nl_.nbr();
+  auto lj = [&](std::size_t i, std::uint32_t j) -> Vec2 {
+    const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
+    const double r2 = d.squaredNorm();
+    if (r2 >= r02 || r2 <= 0) return Vec2::Zero();
+    const double s2 = r02 / r2, s4 = s2 * s2, s12 = s4 * s4 * s4;
+    return (dd * (s12 - s4) / r2) * d;
+  };
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < nf; ++i) {
+    Vec2 acc = Vec2::Zero();
+    if (i < nm) {
+      // A membrane node: every neighbour except the nodes of its own ring.
+      for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+        const std::uint32_t j = nbr[k];
+        if (j < nm && p_.cell[j] == p_.cell[i]) continue;
+        acc += lj(i, j);
+      }
+    } else {
+      for (std::uint32_t k = nl_.begin(i); k < nl_.end(i) && nbr[k] < nm; ++k) acc += lj(i, nbr[k]);
+    }
+    p_.a[i] += acc;
   }
 }
 
@@ -319,7 +496,10 @@ void Simulation::forceStage() {
   const std::size_t nf = p_.n_fluid, n = p_.size();
   const double ih2 = kernel_.inv_h * kernel_.inv_h, fscale = kernel_.sigma * ih2;
   const double s2 = d_.support * d_.support;
-  const Vec2 body = spec_.body_force;
+  // Drive (model.md §4): the uniform body force on all plasma, or the inlet pressure as a body
+  // force on the plasma in the band x < band_width.
+  const Vec2 body = driveForce(spec_);
+  const bool band = spec_.drive_mode == DriveMode::InletBand;
 
   // Per-particle factors of the pair terms: p/rho^2 and the volume m/rho.
   pr_.resize(n);
@@ -384,7 +564,7 @@ void Simulation::forceStage() {
         const PairAccel pa = pairAccel(i, j, d, r2);
         acc += pa.pressure + pa.viscous;
       }
-      if (p_.kind[i] == Kind::Plasma) acc += body;
+      if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
       p_.a[i] = acc;
     }
   }
@@ -517,7 +697,9 @@ Failure Simulation::describe(std::size_t i, const std::string& reason) const {
   // Brute force over all particles: after a blow-up the neighbour lists may be stale.
   const PairAccel fluid_terms = forceTerms(i);
   const Vec2 &pres = fluid_terms.pressure, &visc = fluid_terms.viscous;
-  const Vec2 body = p_.kind[i] == Kind::Plasma ? spec_.body_force : Vec2::Zero();
+  const bool driven = p_.kind[i] == Kind::Plasma &&
+                      (spec_.drive_mode == DriveMode::Uniform || p_.x[i].x() < spec_.band_width);
+  const Vec2 body = driven ? driveForce(spec_) : Vec2::Zero();
   // A non-finite term counts as the largest.
   auto size = [](const Vec2& a) { return a.allFinite() ? a.norm() : HUGE_VAL; };
   const std::pair<const char*, double> terms[] = {
@@ -557,6 +739,85 @@ GlobalDiagnostics Simulation::diagnostics() const {
     g.max_density_deviation =
         std::max(g.max_density_deviation, std::abs(p_.rho[i] / p_.rho0[i] - 1.0));
   return g;
+}
+
+// Per-cell diagnostics. DI is the x-extent over the y-extent of the membrane (paper Eq. 9); the
+// inclination is the principal axis of the nodes' second moment. dp compares the mean plasma
+// pressure in two windows, each kDpWindow long in x and as tall as the cell, just upstream and
+// just downstream of the cell's x-extent.
+std::vector<CellDiagnostics> Simulation::cellDiagnostics() const {
+  constexpr double kDpWindow = 1e-6;  // [m], about five particle spacings at dx = 0.2 um
+  std::vector<CellDiagnostics> out(cells_.size());
+  std::vector<Vec2> lo(cells_.size()), hi(cells_.size());
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    const Cell& cell = cells_[c];
+    const std::vector<Vec2> u = unwrappedNodes(cell);
+    CellDiagnostics& d = out[c];
+    Vec2 sum = Vec2::Zero(), vsum = Vec2::Zero();
+    lo[c] = hi[c] = u[0];
+    for (std::size_t k = 0; k < cell.count; ++k) {
+      sum += u[k];
+      vsum += p_.v[cell.first + k];
+      lo[c] = lo[c].cwiseMin(u[k]);
+      hi[c] = hi[c].cwiseMax(u[k]);
+    }
+    const Vec2 centre = sum / double(cell.count);
+    d.velocity = vsum / double(cell.count);
+    const Vec2 ext = hi[c] - lo[c];
+    d.di = ext.y() > 0 ? ext.x() / ext.y() : 0;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (const Vec2& x : u) {
+      const Vec2 r = x - centre;
+      sxx += r.x() * r.x();
+      syy += r.y() * r.y();
+      sxy += r.x() * r.y();
+    }
+    d.inclination = 0.5 * std::atan2(2 * sxy, sxx - syy) * 180.0 / std::numbers::pi;
+    d.area_drift = ringArea(u.data(), u.size()) / cell.area0 - 1;
+    d.perimeter_drift = ringPerimeter(u.data(), u.size()) / cell.perimeter0 - 1;
+    d.energy = ringEnergy(u.data(), u.size(), cell.params);
+    d.centroid = centre;
+    box_.wrap(d.centroid);
+    // Pressure difference across the cell, plasma only.
+    double up = 0, down = 0;
+    int n_up = 0, n_down = 0;
+    for (std::size_t i = p_.n_membrane; i < p_.n_fluid; ++i) {
+      if (p_.kind[i] != Kind::Plasma) continue;
+      const Vec2 r = box_.separation(p_.x[i], centre);
+      if (std::abs(r.y()) > 0.5 * ext.y()) continue;
+      const double x = centre.x() + r.x();
+      if (x < lo[c].x() && x >= lo[c].x() - kDpWindow) up += p_.p[i], ++n_up;
+      if (x > hi[c].x() && x <= hi[c].x() + kDpWindow) down += p_.p[i], ++n_down;
+    }
+    d.dp = (n_up ? up / n_up : 0) - (n_down ? down / n_down : 0);
+  }
+  // Distance to the next cell downstream (+x, across the periodic boundary if there is one).
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    double best = HUGE_VAL;
+    for (std::size_t o = 0; o < cells_.size(); ++o) {
+      if (o == c) continue;
+      double dxo = out[o].centroid.x() - out[c].centroid.x();
+      if (box_.periodic[0] && dxo <= 0) dxo += spec_.length;
+      if (dxo > 0) best = std::min(best, (Vec2(dxo, box_.separation(out[o].centroid, out[c].centroid).y())).norm());
+    }
+    out[c].next_distance = std::isfinite(best) ? best : 0;
+  }
+  return out;
+}
+
+std::size_t Simulation::leaks() const {
+  std::size_t count = 0;
+  std::vector<std::vector<Vec2>> rings;
+  for (const Cell& c : cells_) rings.push_back(unwrappedNodes(c));
+  for (std::size_t i = p_.n_membrane; i < p_.n_fluid; ++i) {
+    std::int32_t in = -1;
+    for (std::size_t c = 0; c < rings.size() && in < 0; ++c) {
+      const Vec2& ref = rings[c][0];
+      if (insidePolygon(rings[c], ref + box_.separation(p_.x[i], ref))) in = static_cast<std::int32_t>(c);
+    }
+    count += in != p_.cell[i];
+  }
+  return count;
 }
 
 }  // namespace rbcflow

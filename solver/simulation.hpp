@@ -12,6 +12,7 @@
 #include "solver/box.hpp"
 #include "solver/derived.hpp"
 #include "solver/kernel.hpp"
+#include "solver/membrane.hpp"
 #include "solver/neighbor_list.hpp"
 #include "solver/particles.hpp"
 #include "solver/scene_spec.hpp"
@@ -50,6 +51,28 @@ struct Failure {
   std::string message() const;
 };
 
+// One cell: its membrane nodes are particles [first, first + count), with their ring parameters.
+struct Cell {
+  std::size_t first = 0, count = 0;
+  MembraneParams params;        // K_l, K_b, K_s, l0, s_e
+  double area0 = 0;             // enclosed area at t = 0 [m^2]
+  double perimeter0 = 0;        // perimeter at t = 0 [m]
+  MembraneEnergy energy;        // at the last force evaluation [J/m]
+};
+
+// Per-cell diagnostics of one instant (model.md §5; paper Eq. 9).
+struct CellDiagnostics {
+  Vec2 centroid{0, 0};        // mean node position, wrapped into the box [m]
+  Vec2 velocity{0, 0};        // mean node velocity [m/s]
+  double di = 0;              // deformation index: x-extent / y-extent [-]
+  double inclination = 0;     // principal axis angle to +x, in (-90, 90] [deg]
+  double area_drift = 0;      // (area - area0) / area0 [-]
+  double perimeter_drift = 0; // (perimeter - perimeter0) / perimeter0 [-]
+  MembraneEnergy energy;      // [J/m]
+  double dp = 0;              // mean plasma pressure upstream minus downstream [Pa]
+  double next_distance = 0;   // centre distance to the next cell downstream [m]; 0 if alone
+};
+
 // The fluid terms of one pair interaction, as accelerations of particle i [m/s^2].
 struct PairAccel {
   Vec2 pressure;
@@ -82,6 +105,11 @@ class Simulation {
   DtLimit nextDtLimit() const;
 
   GlobalDiagnostics diagnostics() const;
+  std::vector<CellDiagnostics> cellDiagnostics() const;
+  // Fluid particles on the wrong side of a membrane: cytoplasm outside its cell, plasma inside
+  // a cell (the leak counter of the cells issue).
+  std::size_t leaks() const;
+  const std::vector<Cell>& cells() const { return cells_; }
   const std::optional<Failure>& failure() const { return failure_; }
   const SavedState& lastGood() const { return last_good_; }
 
@@ -107,10 +135,15 @@ class Simulation {
 
  private:
   void seed();
+  void normaliseMasses();
   void computeForces();  // neighbors (if needed), density, wall pressure, forces
   void densityStage();
   void wallPressureStage();
   void forceStage();
+  void membraneStage();
+  void repulsionStage();
+  void seedCells(std::vector<Vec2>& membrane_x, std::vector<std::int32_t>& membrane_cell);
+  std::vector<Vec2> unwrappedNodes(const Cell& c) const;
   bool healthStage();
   void saveGood();
   Failure describe(std::size_t i, const std::string& reason) const;
@@ -123,6 +156,9 @@ class Simulation {
   CubicSpline2D kernel_;
   Particles p_;
   NeighborList nl_;
+  std::vector<Cell> cells_;
+  std::vector<std::vector<Vec2>> cell_polygons_;  // rest shapes placed at t = 0, unwrapped [m]
+  double repulsion_d_ = 0, repulsion_r0_ = 0;     // paper Eq. 8: D [m^2/s^2], r0 [m]
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
   std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
