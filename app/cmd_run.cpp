@@ -52,6 +52,21 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::rename(part, path);
 }
 
+// The per-cell summary at the end of a run: where each cell is and how it has deformed.
+void printCellSummary(const Simulation& sim) {
+  const auto cells = sim.cellDiagnostics();
+  if (cells.empty()) return;
+  std::fprintf(stderr, "\n  cell   x [um]   y [um]      DI   u [m/s]   incl [deg]   area drift   "
+               "next [um]\n");
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const CellDiagnostics& d = cells[c];
+    std::fprintf(stderr, "  %4zu %8.3f %8.3f %7.4f %9.5f %12.2f %11.2e %11.3f\n", c,
+                 d.centroid.x() * 1e6, d.centroid.y() * 1e6, d.di, d.velocity.x(), d.inclination,
+                 d.area_drift, d.next_distance * 1e6);
+  }
+  std::fprintf(stderr, "  leaks: %zu\n\n", sim.diagnostics().leaks);
+}
+
 }  // namespace
 
 int checkCommand(const std::string& scene, const std::vector<std::string>& overrides) {
@@ -100,7 +115,7 @@ int runCommand(const RunOptions& o) {
   std::uint64_t last_row = ~std::uint64_t{0};
   auto appendRow = [&] {
     if (sim.stepCount() == last_row) return;
-    diag.append(sim.diagnostics());
+    diag.append(sim.diagnostics(), sim.cellDiagnostics());
     last_row = sim.stepCount();
   };
   appendRow();
@@ -145,6 +160,7 @@ int runCommand(const RunOptions& o) {
   }
   diag.close("complete");
   const GlobalDiagnostics g = sim.diagnostics();
+  printCellSummary(sim);
   std::fprintf(stderr, "rbcflow: done, t = %g s in %llu steps; flow rate %g m^2/s, max |rho/rho0-1| "
                "%.3g; output in %s\n", g.t, static_cast<unsigned long long>(g.step), g.flow_rate,
                g.max_density_deviation, out.c_str());

@@ -52,9 +52,41 @@ struct DiagnosticsFile::Impl {
   std::string path, part;
   H5::H5File file;
   H5::Group global;
-  Series step, t, dt, binding, ke, rho_dev, flow, vmax;
+  Series step, t, dt, binding, ke, rho_dev, flow, vmax, leaks;
+  // Per cell, in the order of CellSeries::kNames.
+  std::vector<std::vector<Series>> cells;
   hsize_t rows = 0;
 };
+
+namespace {
+
+// The per-cell series: name, unit, description, and the value of a CellDiagnostics.
+struct CellSeries {
+  const char* name;
+  const char* unit;
+  const char* doc;
+  double (*value)(const CellDiagnostics&);
+};
+const CellSeries kCellSeries[] = {
+    {"centroid_x", "m", "mean node x, wrapped into the box", [](auto& c) { return c.centroid.x(); }},
+    {"centroid_y", "m", "mean node y", [](auto& c) { return c.centroid.y(); }},
+    {"velocity_x", "m/s", "mean node x-velocity", [](auto& c) { return c.velocity.x(); }},
+    {"velocity_y", "m/s", "mean node y-velocity", [](auto& c) { return c.velocity.y(); }},
+    {"di", "-", "deformation index x-extent / y-extent (paper Eq. 9)", [](auto& c) { return c.di; }},
+    {"inclination", "deg", "principal axis angle to +x", [](auto& c) { return c.inclination; }},
+    {"area_drift", "-", "(area - area0) / area0", [](auto& c) { return c.area_drift; }},
+    {"perimeter_drift", "-", "(perimeter - perimeter0) / perimeter0",
+     [](auto& c) { return c.perimeter_drift; }},
+    {"energy_stretch", "J/m", "E_l (paper Eq. 1)", [](auto& c) { return c.energy.stretch; }},
+    {"energy_bend", "J/m", "E_b (paper Eq. 2)", [](auto& c) { return c.energy.bend; }},
+    {"energy_area", "J/m", "E_s (paper Eq. 3)", [](auto& c) { return c.energy.area; }},
+    {"dp", "Pa", "mean plasma pressure in 1 um windows upstream minus downstream",
+     [](auto& c) { return c.dp; }},
+    {"next_distance", "m", "centre distance to the next cell downstream (0: none)",
+     [](auto& c) { return c.next_distance; }},
+};
+
+}  // namespace
 
 DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene)
     : impl_(std::make_unique<Impl>()) {
@@ -78,6 +110,8 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
     m.flow = makeSeries(m.global, "flow_rate", D, "m^2/s",
                         "mean x-flux per unit depth, sum V_i u_i / L");
     m.vmax = makeSeries(m.global, "max_speed", D, "m/s", "largest fluid speed");
+    m.leaks = makeSeries(m.global, "leaks", H5::PredType::NATIVE_UINT64, "-",
+                         "fluid particles on the wrong side of a membrane");
   } catch (const H5::Exception& e) {
     throw std::runtime_error(m.part + ": cannot create HDF5 file (" + e.getDetailMsg() + ")");
   }
@@ -92,9 +126,25 @@ DiagnosticsFile::~DiagnosticsFile() {
   }
 }
 
-void DiagnosticsFile::append(const GlobalDiagnostics& g) {
+void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellDiagnostics>& cells) {
   auto& m = *impl_;
   try {
+    // The cell groups are created with the first row.
+    if (m.rows == 0 && !cells.empty()) {
+      H5::Group root = m.file.createGroup("/cells");
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        H5::Group grp = root.createGroup("cell_" + std::to_string(c));
+        std::vector<Series> series;
+        for (const CellSeries& cs : kCellSeries)
+          series.push_back(makeSeries(grp, cs.name, H5::PredType::NATIVE_DOUBLE, cs.unit, cs.doc));
+        m.cells.push_back(std::move(series));
+      }
+    }
+    if (cells.size() != m.cells.size())
+      throw std::runtime_error(m.part + ": the number of cells changed during the run");
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (std::size_t k = 0; k < std::size(kCellSeries); ++k)
+        appendValue(m.cells[c][k], m.rows, kCellSeries[k].value(cells[c]));
     appendValue(m.step, m.rows, static_cast<std::uint64_t>(g.step));
     appendValue(m.t, m.rows, g.t);
     appendValue(m.dt, m.rows, g.dt);
@@ -103,6 +153,7 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g) {
     appendValue(m.rho_dev, m.rows, g.max_density_deviation);
     appendValue(m.flow, m.rows, g.flow_rate);
     appendValue(m.vmax, m.rows, g.max_speed);
+    appendValue(m.leaks, m.rows, static_cast<std::uint64_t>(g.leaks));
     ++m.rows;
     m.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {

@@ -19,8 +19,9 @@ class DiagnosticsFile {
   DiagnosticsFile(const DiagnosticsFile&) = delete;
   DiagnosticsFile& operator=(const DiagnosticsFile&) = delete;
 
-  // Append one row to every series of /global and flush it to disk.
-  void append(const GlobalDiagnostics& g);
+  // Append one row to every series of /global (and of /cells/cell_<k> for each cell) and flush
+  // it to disk. The number of cells must not change between rows.
+  void append(const GlobalDiagnostics& g, const std::vector<CellDiagnostics>& cells = {});
   // Record how the run ended (root attribute "status") and rename to the final name.
   void close(const std::string& status);
 

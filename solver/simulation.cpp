@@ -274,16 +274,14 @@ void Simulation::computeForces() {
     StageTimer tm(stages_[kForces]);
     forceStage();
   }
-  // Cells only: a scene without cells pays nothing for these.
+  // Only what the scene needs: ring forces with cells, repulsion with cells or an inlet band.
   if (!cells_.empty()) {
-    {
-      StageTimer tm(stages_[kMembrane]);
-      membraneStage();
-    }
-    {
-      StageTimer tm(stages_[kRepulsion]);
-      repulsionStage();
-    }
+    StageTimer tm(stages_[kMembrane]);
+    membraneStage();
+  }
+  if (!cells_.empty() || spec_.drive_mode == DriveMode::InletBand) {
+    StageTimer tm(stages_[kRepulsion]);
+    repulsionStage();
   }
 }
 
@@ -321,8 +319,8 @@ void Simulation::membraneStage() {
 // Lennard-Jones repulsion per unit mass (paper Eq. 8):
 //   F_ij = D [(r0/r)^12 - (r0/r)^4] r_ij / r^2 for r < r0,
 // between fluid and membrane particles, between membranes of different cells, and between
-// membranes and walls. Membrane nodes come first in every (sorted) neighbour list, so a fluid
-// particle only looks at the head of its list.
+// membranes and walls, and between fluid and walls. Membrane nodes come first in every (sorted)
+// neighbour list and walls last, so a fluid particle only looks at the two ends of its list.
 void Simulation::repulsionStage() {
   const std::size_t nm = p_.n_membrane, nf = p_.n_fluid;
   const double r02 = repulsion_r0_ * repulsion_r0_, dd = repulsion_d_;
@@ -345,7 +343,11 @@ void Simulation::repulsionStage() {
         acc += lj(i, j);
       }
     } else {
+      // Plasma and cytoplasm: the membrane nodes at the head of the list, and the wall particles
+      // at its tail (fluid-wall repulsion is our addition: it keeps a strongly driven fluid from
+      // entering the wall, which the leak counter demands; it is zero at the initial spacing).
       for (std::uint32_t k = nl_.begin(i); k < nl_.end(i) && nbr[k] < nm; ++k) acc += lj(i, nbr[k]);
+      for (std::uint32_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) acc += lj(i, nbr[k]);
     }
     p_.a[i] += acc;
   }
@@ -662,7 +664,10 @@ bool Simulation::healthStage() {
       failure_ = describe(i, "left the domain");
       return false;
     }
-    if (std::abs(p_.rho[i] / p_.rho0[i] - 1.0) > spec_.max_density_deviation) {
+    // Plasma and cytoplasm only: a membrane node's number density counts both sides of the
+    // membrane and the neighbouring nodes, so it is not a fluid density (see docs/model.md).
+    if (i >= p_.n_membrane &&
+        std::abs(p_.rho[i] / p_.rho0[i] - 1.0) > spec_.max_density_deviation) {
       failure_ = describe(i, "density deviation");
       return false;
     }
@@ -728,6 +733,7 @@ GlobalDiagnostics Simulation::diagnostics() const {
   g.dt = last_dt_;
   g.binding = last_limit_;
   g.max_speed = vmax_;
+  g.leaks = cells_.empty() ? 0 : leaks();
   const std::size_t nf = p_.n_fluid;
   g.kinetic_energy = blockSum(nf, [&](std::size_t i) {
     return 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
@@ -735,7 +741,7 @@ GlobalDiagnostics Simulation::diagnostics() const {
   g.flow_rate = blockSum(nf, [&](std::size_t i) {
     return p_.mass[i] / p_.rho[i] * p_.v[i].x();
   }) / spec_.length;
-  for (std::size_t i = 0; i < nf; ++i)
+  for (std::size_t i = p_.n_membrane; i < nf; ++i)
     g.max_density_deviation =
         std::max(g.max_density_deviation, std::abs(p_.rho[i] / p_.rho0[i] - 1.0));
   return g;

@@ -33,9 +33,10 @@ struct GlobalDiagnostics {
   double dt = 0;                     // last time step [s]
   DtLimit binding = DtLimit::Fixed;  // limit that set dt
   double kinetic_energy = 0;         // per unit depth [J/m]
-  double max_density_deviation = 0;  // max |rho/rho0 - 1| over fluid [-]
+  double max_density_deviation = 0;  // max |rho/rho0 - 1| over plasma and cytoplasm [-]
   double flow_rate = 0;              // mean volumetric flux per unit depth in x [m^2/s]
   double max_speed = 0;              // [m/s]
+  std::size_t leaks = 0;             // fluid on the wrong side of a membrane (see leaks())
 };
 
 // Why a run stopped on its own: which particle, where, when, and the largest force term on it.
