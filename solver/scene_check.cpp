@@ -1,12 +1,18 @@
 #include "solver/scene_check.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
+#include <numbers>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "solver/derived.hpp"
+#include "solver/membrane.hpp"
 #include "solver/scene_params.hpp"
 
 namespace rbcflow {
@@ -18,6 +24,11 @@ constexpr int kMinParticlesAcross = 4;
 // Relative tolerance on length/dx and height/dx being whole numbers (decimal inputs such as
 // 1e-3 / 2.5e-5 are not exact in binary).
 constexpr double kWholeTolerance = 1e-6;
+// The largest dx per membrane spring length that still resolves the membrane; the paper uses
+// dx ~ l0 ~ 0.2 um.
+constexpr double kMaxDxPerSpring = 1.5;
+// Segments of the stenosed wall profile sampled per distance query.
+constexpr int kWallSamples = 64;
 
 // One side of the domain, with its key prefix and the velocity component along it.
 struct SideRef {
@@ -31,8 +42,12 @@ class Report {
  public:
   explicit Report(const SceneSpec& s) : s_(s) {}
 
+  // A key of an array element that the file did not write ("cells[1].radius") is located at
+  // its element's [[cells]] header.
   void add(const std::string& key, std::string reason) {
-    const auto it = s_.positions.find(key);
+    auto it = s_.positions.find(key);
+    if (it == s_.positions.end() && splitElementPath(key).index)
+      it = s_.positions.find(key.substr(0, key.find(']') + 1));
     const SourcePos pos = it == s_.positions.end() ? SourcePos{} : it->second;
     errors_.push_back({s_.source_file, pos.line, pos.column, key, std::move(reason)});
   }
@@ -51,6 +66,11 @@ std::string approx(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
+}
+
+// A length for a message in micrometres, to 4 significant digits: "2.117 um".
+std::string microns(double v) {
+  return approx(v * 1e6) + " um";
 }
 
 const char* typeWord(SideType t) {
@@ -136,13 +156,333 @@ void checkGeometry(Report& r, const SceneSpec& s, const Derived& d) {
   }
 }
 
+// Why a key that has no meaning in this scene (paramApplies) must not hold a value of its own.
+std::string inapplicableReason(const ParamInfo& p) {
+  if (p.key == "drive.body_force")
+    return "has no effect with drive.mode = \"inlet_band\", which drives the flow by "
+           "drive.pressure_drop; set drive.mode = \"uniform\" or remove it";
+  if (p.section() == "drive")
+    return "has no effect with drive.mode = \"uniform\"; set drive.mode = \"inlet_band\" to "
+           "drive the flow by a pressure drop, or remove it";
+  if (p.section() == "stenosis")
+    return "has no effect while stenosis.throat = 0 (a straight channel); set stenosis.throat, "
+           "or remove it";
+  return "has no effect in this scene";
+}
+
+// Keys without meaning here (other than side velocities, checked with the sides) must keep their
+// default: otherwise a forgotten drive.mode or stenosis.throat would silently be ignored.
+void checkInapplicable(Report& r, const SceneSpec& s) {
+  for (const ParamInfo& p : sceneParams()) {
+    if (p.section().rfind("boundary.", 0) == 0 || paramApplies(p, s)) continue;
+    if (formatTomlValue(p.get(s, 0)) != p.default_text) r.add(p.key, inapplicableReason(p));
+  }
+}
+
+// The inlet band needs a pressure, a periodic x axis to recirculate through, and a width that is
+// a thin strip of the domain holding at least one particle column.
+void checkDrive(Report& r, const SceneSpec& s) {
+  if (s.drive_mode != DriveMode::InletBand) return;
+  if (s.pressure_drop <= 0)
+    r.add("drive.pressure_drop",
+          "an inlet_band drive needs pressure_drop > 0 (the inlet pressure, outlet 0), got " +
+              formatNumber(s.pressure_drop) + " Pa");
+  if (s.left.type != SideType::Periodic || s.right.type != SideType::Periodic)
+    r.add("drive.mode",
+          "an inlet_band drive needs a periodic x axis, so that the plasma leaving at x = length "
+          "re-enters through the band at x = 0; make boundary.left and boundary.right periodic");
+  if (s.band_width >= s.length)
+    r.add("drive.band_width",
+          "band width " + formatNumber(s.band_width) + " m is not shorter than the domain length " +
+              formatNumber(s.length) + " m; the band 0 <= x < band_width is a strip at the inlet");
+  else if (s.band_width < s.dx)
+    r.add("drive.band_width", "band width " + formatNumber(s.band_width) +
+                                  " m is narrower than dx = " + formatNumber(s.dx) +
+                                  " m, so the band may hold no particle column; use at least dx");
+}
+
+// Whether the stenosis is one the wall profile can be built from (checkStenosis passes).
+bool stenosisValid(const SceneSpec& s) {
+  return s.stenosis_throat > 0 && s.bottom.type == SideType::Wall && s.top.type == SideType::Wall &&
+         s.stenosis_throat < s.height && s.stenosis_length > 0 &&
+         s.stenosis_center - 0.5 * s.stenosis_length >= 0 &&
+         s.stenosis_center + 0.5 * s.stenosis_length <= s.length;
+}
+
+// A stenosis narrows both walls: it needs them, a throat inside the channel that the lattice
+// resolves, and a constriction of positive length inside [0, length].
+void checkStenosis(Report& r, const SceneSpec& s) {
+  if (s.stenosis_throat <= 0) return;
+  const bool bottom = s.bottom.type != SideType::Wall, top = s.top.type != SideType::Wall;
+  if (bottom || top)
+    r.add("stenosis.throat", std::string("a stenosis narrows the bottom and top walls, but ") +
+                                 (bottom && top ? "boundary.bottom and boundary.top are"
+                                  : bottom      ? "boundary.bottom is"
+                                                : "boundary.top is") +
+                                 " periodic; make boundary.bottom and boundary.top walls");
+  if (s.stenosis_throat >= s.height)
+    r.add("stenosis.throat", "throat " + formatNumber(s.stenosis_throat) +
+                                 " m is not narrower than the channel height " +
+                                 formatNumber(s.height) +
+                                 " m; use a smaller throat, or 0 for a straight channel");
+  else if (s.stenosis_throat < kMinParticlesAcross * s.dx)
+    r.add("stenosis.throat", "throat not resolved: " + approx(s.stenosis_throat / s.dx) +
+                                 " particle spacings across the throat, at least " +
+                                 std::to_string(kMinParticlesAcross) + " needed; reduce dx");
+  const double lo = s.stenosis_center - 0.5 * s.stenosis_length;
+  const double hi = s.stenosis_center + 0.5 * s.stenosis_length;
+  if (s.stenosis_length <= 0)
+    r.add("stenosis.length", "a stenosis (throat " + formatNumber(s.stenosis_throat) +
+                                 " m) needs length > 0, got " + formatNumber(s.stenosis_length) +
+                                 " m");
+  else if (lo < 0 || hi > s.length)
+    r.add("stenosis.center", "the constriction center -+ length/2 = [" + approx(lo) + ", " +
+                                 approx(hi) + "] m leaves the domain [0, " +
+                                 formatNumber(s.length) +
+                                 "] m; move stenosis.center or shorten stenosis.length");
+}
+
+// Height of the bottom wall surface at x: 0, or the cosine narrowing of scene_spec.hpp; the top
+// wall surface is at height minus this.
+double bottomWallAt(const SceneSpec& s, double x) {
+  if (!stenosisValid(s)) return 0.0;
+  if (s.left.type == SideType::Periodic) x -= s.length * std::floor(x / s.length);
+  const double u = x - s.stenosis_center;
+  if (std::abs(u) >= 0.5 * s.stenosis_length) return 0.0;
+  const double depth = 0.25 * (s.height - s.stenosis_throat);
+  return depth * (1.0 + std::cos(2.0 * std::numbers::pi * u / s.stenosis_length));
+}
+
+// Distance from p to the segment [a, b].
+double segmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// Signed distance from p to the bottom (top = false) or top wall surface: positive inside the
+// channel. With a stenosis, the distance to the profile sampled within |x' - x| <= the vertical
+// gap (no nearer point can lie farther along x).
+double wallDistance(const SceneSpec& s, const Vec2& p, bool top) {
+  const auto surface = [&](double x) {
+    const double y = bottomWallAt(s, x);
+    return top ? s.height - y : y;
+  };
+  const double vertical = top ? surface(p.x()) - p.y() : p.y() - surface(p.x());
+  if (!stenosisValid(s) || vertical <= 0) return vertical;
+  double best = vertical;
+  Vec2 prev(p.x() - vertical, surface(p.x() - vertical));
+  for (int k = 1; k <= kWallSamples; ++k) {
+    const double x = p.x() - vertical + 2.0 * vertical * k / kWallSamples;
+    const Vec2 next(x, surface(x));
+    best = std::min(best, segmentDistance(p, prev, next));
+    prev = next;
+  }
+  return best;
+}
+
+// Whether p lies inside the closed polygon (crossing number).
+bool insidePolygon(const Vec2& p, const std::vector<Vec2>& poly) {
+  bool inside = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2& a = poly[i];
+    const Vec2& b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x()))
+      inside = !inside;
+  }
+  return inside;
+}
+
+// Distance from p to the boundary of the closed polygon.
+double polygonDistance(const Vec2& p, const std::vector<Vec2>& poly) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    best = std::min(best, segmentDistance(p, poly[j], poly[i]));
+  return best;
+}
+
+// One cell's rest shape as placed in the domain.
+struct PlacedCell {
+  std::vector<Vec2> nodes;  // rotated by the orientation and moved to the centre [m], (88)
+  Vec2 center;              // the cell's centre [m]
+  double thickness = 0;     // rest-shape thickness, across its long axis [m]
+  double reach = 0;         // largest node distance from the centre [m]
+  Vec2 lo, hi;              // bounding box [m]
+};
+
+// Rest shapes computed once per distinct (radius, area ratio) within one check, with the
+// stiffnesses of the first cell that has them, as Simulation seeds them (the shape depends on the
+// stiffnesses only through K_l/K_b and K_s/K_b, and by < 0.2 % in length between 0.001 and 50
+// K_b). A shape that did not converge is still used: its geometry is what the checks need.
+class RestShapes {
+ public:
+  const RestShape& of(const CellSpec& c) {
+    const std::pair<double, double> key{c.radius, c.area_ratio};
+    auto it = shapes_.find(key);
+    if (it == shapes_.end())
+      it = shapes_
+               .emplace(key, restShape(c.radius, c.area_ratio,
+                                       MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0}, kMembraneNodes))
+               .first;
+    return it->second;
+  }
+
+ private:
+  std::map<std::pair<double, double>, RestShape> shapes_;
+};
+
+PlacedCell place(const CellSpec& c, const RestShape& shape) {
+  PlacedCell out;
+  const double angle = c.orientation * std::numbers::pi / 180.0;
+  const double cs = std::cos(angle), sn = std::sin(angle);
+  out.thickness = shape.thickness;
+  out.center = c.center;
+  out.lo = Vec2::Constant(std::numeric_limits<double>::infinity());
+  out.hi = -out.lo;
+  for (const Vec2& q : shape.nodes) {
+    const Vec2 x = c.center + Vec2(cs * q.x() - sn * q.y(), sn * q.x() + cs * q.y());
+    out.nodes.push_back(x);
+    out.reach = std::max(out.reach, q.norm());
+    out.lo = out.lo.cwiseMin(x);
+    out.hi = out.hi.cwiseMax(x);
+  }
+  return out;
+}
+
+// Every membrane node at least dx inside the walls (the rotated rest shape, against the wall
+// surfaces including a stenosis), and the cell shorter than a periodic extent by dx.
+void checkCellInDomain(Report& r, const SceneSpec& s, std::size_t i, const PlacedCell& c) {
+  const std::string name = "cells[" + std::to_string(i) + "]";
+  const std::string key = name + ".center";
+
+  // Walls: the nearest node, and the wall it is nearest to.
+  double nearest = std::numeric_limits<double>::infinity();
+  const char* wall = "";
+  const auto consider = [&](double distance, const char* which) {
+    if (distance < nearest) nearest = distance, wall = which;
+  };
+  for (const Vec2& x : c.nodes) {
+    if (s.left.type == SideType::Wall && s.right.type == SideType::Wall) {
+      consider(x.x(), "left");
+      consider(s.length - x.x(), "right");
+    }
+    if (s.bottom.type == SideType::Wall && s.top.type == SideType::Wall) {
+      consider(wallDistance(s, x, false), "bottom");
+      consider(wallDistance(s, x, true), "top");
+    }
+  }
+  const std::string rule =
+      "; every node of its rest shape (rotated by its orientation) must be "
+      "at least dx = " +
+      microns(s.dx) + " from the wall surface";
+  if (nearest < 0)
+    r.add(key, name + " leaves the channel: its rest shape crosses the " + wall + " wall by " +
+                   microns(-nearest) + rule);
+  else if (nearest < s.dx)
+    r.add(key, name + " is too close to the " + wall + " wall: its rest shape comes within " +
+                   microns(nearest) + " of the wall surface" + rule);
+
+  // Periodic axes: the cell and its own image must not touch.
+  const std::array<std::pair<const char*, double>, 2> extents{
+      {{"length", s.length}, {"height", s.height}}};
+  const std::array<bool, 2> periodic{s.left.type == SideType::Periodic,
+                                     s.bottom.type == SideType::Periodic};
+  for (int a = 0; a < 2; ++a) {
+    const double size = c.hi[a] - c.lo[a];
+    if (periodic[a] && size + s.dx > extents[a].second)
+      r.add(key, name + " does not fit the periodic " + extents[a].first + ": its rest shape is " +
+                     microns(size) + " across " + (a == 0 ? "x" : "y") + ", which with dx = " +
+                     microns(s.dx) + " to its own periodic image needs " + microns(size + s.dx) +
+                     ", but domain." + extents[a].first + " is " + microns(extents[a].second));
+  }
+}
+
+// Two cells overlap when a node of one lies inside the other's rest shape or within dx of its
+// membrane, periodic images included.
+void checkCellPair(Report& r, const SceneSpec& s, std::size_t i, std::size_t j, const PlacedCell& a,
+                   const PlacedCell& b) {
+  std::vector<double> shifts_x{0.0}, shifts_y{0.0};
+  if (s.left.type == SideType::Periodic) shifts_x = {-s.length, 0.0, s.length};
+  if (s.bottom.type == SideType::Periodic) shifts_y = {-s.height, 0.0, s.height};
+  double nearest = std::numeric_limits<double>::infinity();
+  bool intersect = false;
+  for (const double sx : shifts_x)
+    for (const double sy : shifts_y) {
+      const Vec2 shift(sx, sy);
+      if ((b.center + shift - a.center).norm() > a.reach + b.reach + s.dx)
+        continue;  // cannot come close
+      std::vector<Vec2> moved(b.nodes);
+      for (Vec2& x : moved) x += shift;
+      for (const Vec2& x : a.nodes) {
+        nearest = std::min(nearest, polygonDistance(x, moved));
+        intersect = intersect || insidePolygon(x, moved);
+      }
+      for (const Vec2& x : moved) {
+        nearest = std::min(nearest, polygonDistance(x, a.nodes));
+        intersect = intersect || insidePolygon(x, a.nodes);
+      }
+    }
+  if (!intersect && nearest >= s.dx) return;
+  const std::string first = "cells[" + std::to_string(i) + "]";
+  const std::string second = "cells[" + std::to_string(j) + "]";
+  const std::string rule = "; their membranes must stay at least dx = " + microns(s.dx) + " apart";
+  r.add(second + ".center",
+        second + " overlaps " + first + ": " +
+            (intersect ? "their rest shapes intersect (a node of one lies inside the other; "
+                         "smallest node-to-membrane distance " +
+                             microns(nearest) + ")"
+                       : "their rest shapes come within " + microns(nearest) + " of each other") +
+            rule);
+}
+
+// Cells: the lattice resolves their membranes, each lies inside the domain and fits the throat,
+// and no two overlap.
+void checkCells(Report& r, const SceneSpec& s) {
+  if (s.cells.empty()) return;
+
+  // Resolution: dx against the spring length of the smallest cell.
+  std::size_t smallest = 0;
+  for (std::size_t i = 1; i < s.cells.size(); ++i)
+    if (s.cells[i].radius < s.cells[smallest].radius) smallest = i;
+  const double spring = 2.0 * std::numbers::pi * s.cells[smallest].radius / kMembraneNodes;
+  if (s.dx > kMaxDxPerSpring * spring)
+    r.add("domain.dx", "dx = " + formatNumber(s.dx) + " m does not resolve the membrane of cells[" +
+                           std::to_string(smallest) + "]: its spring length 2 pi r_c / " +
+                           std::to_string(kMembraneNodes) + " is " + approx(spring) +
+                           " m, and dx may be at most " + approx(kMaxDxPerSpring) +
+                           " times that, " + approx(kMaxDxPerSpring * spring) + " m; reduce dx");
+
+  // Each cell on its own: inside the domain, and thin enough for the throat.
+  RestShapes shapes;
+  std::vector<PlacedCell> placed;
+  for (std::size_t i = 0; i < s.cells.size(); ++i) {
+    placed.push_back(place(s.cells[i], shapes.of(s.cells[i])));
+    checkCellInDomain(r, s, i, placed.back());
+    if (stenosisValid(s) && placed.back().thickness > s.stenosis_throat)
+      r.add("cells[" + std::to_string(i) + "].radius",
+            "cells[" + std::to_string(i) + "] cannot pass the stenosis: its rest-shape thickness " +
+                microns(placed.back().thickness) +
+                " (the narrowest it can squeeze to without compressing its area) exceeds the "
+                "throat diameter stenosis.throat = " +
+                microns(s.stenosis_throat));
+  }
+
+  // Every pair.
+  for (std::size_t i = 0; i < placed.size(); ++i)
+    for (std::size_t j = i + 1; j < placed.size(); ++j)
+      checkCellPair(r, s, i, j, placed[i], placed[j]);
+}
+
 }  // namespace
 
 // Ranges first; the semantic checks assume values inside them.
 std::vector<SceneError> checkScene(const SceneSpec& s) {
   Report r(s);
   for (const ParamInfo& p : sceneParams())
-    if (const auto why = checkParamValue(p, p.get(s, 0))) r.add(p.key, *why);
+    for (std::size_t i = 0; i < paramElements(p, s); ++i)
+      if (const auto why = checkParamValue(p, p.get(s, i))) r.add(p.elementKey(i), *why);
   if (!r.empty()) return r.take();
 
   // Boundaries: pairs agree, velocities only on walls and along them.
@@ -152,9 +492,15 @@ std::vector<SceneError> checkScene(const SceneSpec& s) {
   checkAxisPair(r, sides[2], sides[3]);
   for (const SideRef& side : sides) checkSideVelocity(r, side, s.expected_speed);
 
-  // Geometry and resolution.
+  // Keys without meaning here, and the drive.
+  checkInapplicable(r, s);
+  checkDrive(r, s);
+
+  // Geometry and resolution, then the stenosis and the cells placed in it.
   const Derived d = derive(s);
   checkGeometry(r, s, d);
+  checkStenosis(r, s);
+  if (d.nx > 0 && d.ny > 0) checkCells(r, s);
 
   // A fixed step within the stability limits of model.md §2.
   if (s.dt > 0 && s.dt > d.limits.smallest())

@@ -6,6 +6,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <system_error>
 #include <utility>
 
 namespace rbcflow {
@@ -15,6 +16,7 @@ namespace {
 // Choice names, indexed by the enum's value.
 constexpr std::array<const char*, 2> kSideTypeNames{"periodic", "wall"};
 constexpr std::array<const char*, 1> kDensityModeNames{"summation"};
+constexpr std::array<const char*, 2> kDriveModeNames{"uniform", "inlet_band"};
 
 // SceneSpec field -> ParamValue, one overload per field type.
 ParamValue toValue(double v) {
@@ -37,6 +39,9 @@ ParamValue toValue(SideType t) {
 }
 ParamValue toValue(DensityMode m) {
   return std::string(kDensityModeNames[static_cast<int>(m)]);
+}
+ParamValue toValue(DriveMode m) {
+  return std::string(kDriveModeNames[static_cast<int>(m)]);
 }
 
 // Index of `name` in a choice list; the caller has checked that it is there.
@@ -68,6 +73,9 @@ void fromValue(const ParamValue& v, SideType& out) {
 }
 void fromValue(const ParamValue& v, DensityMode& out) {
   out = static_cast<DensityMode>(choiceIndex(kDensityModeNames, std::get<std::string>(v)));
+}
+void fromValue(const ParamValue& v, DriveMode& out) {
+  out = static_cast<DriveMode>(choiceIndex(kDriveModeNames, std::get<std::string>(v)));
 }
 
 // One table entry under construction: key, type and unit first, then the optional attributes,
@@ -117,6 +125,25 @@ class Entry {
     return std::move(p_);
   }
 
+  // Accessors of one field of an array element, from the array member and a projection
+  // `[](auto& c) -> auto& { return c.field; }`. An element past the end reads as a default
+  // element, and writing it grows the array.
+  template <class Elem, class Proj>
+  ParamInfo element(std::vector<Elem> SceneSpec::*array, Proj proj) {
+    p_.get = [array, proj](const SceneSpec& s, std::size_t i) {
+      const std::vector<Elem>& a = s.*array;
+      if (i < a.size()) return toValue(proj(a[i]));
+      const Elem defaults{};
+      return toValue(proj(defaults));
+    };
+    p_.set = [array, proj](SceneSpec& s, std::size_t i, const ParamValue& v) {
+      std::vector<Elem>& a = s.*array;
+      if (i >= a.size()) a.resize(i + 1);
+      fromValue(v, proj(a[i]));
+    };
+    return std::move(p_);
+  }
+
  private:
   ParamInfo p_;
 };
@@ -130,6 +157,9 @@ ParamRange atLeast(double lo) {
 }
 ParamRange closed(double lo, double hi) {
   return {lo, hi, true, true};
+}
+ParamRange openClosed(double lo, double hi) {
+  return {lo, hi, false, true};
 }
 
 template <std::size_t N>
@@ -206,16 +236,114 @@ std::vector<ParamInfo> buildTable() {
   addSide(t, "bottom", &SceneSpec::bottom, "wall");
   addSide(t, "top", &SceneSpec::top, "wall");
 
+  // [stenosis]: both walls narrow smoothly to a throat (the profile is in scene_spec.hpp).
+  t.push_back(
+      Entry("stenosis.throat", ParamType::Double, "m")
+          .range(atLeast(0))
+          .byDefault("0.0")
+          .doc("throat diameter d of a cosine narrowing of both walls; 0 = straight channel")
+          .rebuild()
+          .field([](auto& s) -> auto& { return s.stenosis_throat; }));
+  t.push_back(Entry("stenosis.length", ParamType::Double, "m")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("length of the narrowing along x, centred on stenosis.center")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.stenosis_length; }));
+  t.push_back(Entry("stenosis.center", ParamType::Double, "m")
+                  .byDefault("0.0")
+                  .doc("x of the throat")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.stenosis_center; }));
+
   // [fluid.plasma], [fluid.cytoplasm]
   addPhase(t, "plasma", &SceneSpec::plasma, "1025.0", "plasma (outside the cells)");
   addPhase(t, "cytoplasm", &SceneSpec::cytoplasm, "1050.0", "cytoplasm (inside a cell)");
+  addPhase(t, "membrane", &SceneSpec::membrane, "1098.0", "membrane nodes");
 
-  // [drive]
+  // [drive]: a uniform body force, or the inlet pressure as a force in a band at the inlet.
+  t.push_back(
+      Entry("drive.mode", ParamType::Choice, "-")
+          .choices(names(kDriveModeNames))
+          .byDefault("\"uniform\"")
+          .doc("uniform: body_force on the plasma; inlet_band: pressure_drop in a band at x = 0")
+          .field([](auto& s) -> auto& { return s.drive_mode; }));
   t.push_back(Entry("drive.body_force", ParamType::Vec2, "m/s^2")
                   .byDefault("[0.0, 0.0]")
-                  .doc("uniform body force per unit mass [fx, fy] on the plasma")
+                  .doc("uniform mode: body force per unit mass [fx, fy] on the plasma")
                   .live()
                   .field([](auto& s) -> auto& { return s.body_force; }));
+  t.push_back(Entry("drive.pressure_drop", ParamType::Double, "Pa")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("inlet_band mode: inlet pressure (outlet 0), as f = pressure_drop / "
+                       "(rho0 band_width) along +x")
+                  .live()
+                  .field([](auto& s) -> auto& { return s.pressure_drop; }));
+  t.push_back(Entry("drive.band_width", ParamType::Double, "m")
+                  .range(above(0))
+                  .byDefault("1e-06")
+                  .doc("inlet_band mode: width w of the forced band 0 <= x < w next to the inlet")
+                  .field([](auto& s) -> auto& { return s.band_width; }));
+
+  // [repulsion]: the Lennard-Jones repulsion of paper Eq. 8; 0 picks the model.md §2 value.
+  t.push_back(Entry("repulsion.strength", ParamType::Double, "m^2/s^2")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("strength D of the repulsion (paper Eq. 8); 0 = expected_speed^2")
+                  .field([](auto& s) -> auto& { return s.repulsion_strength; }));
+  t.push_back(Entry("repulsion.range", ParamType::Double, "m")
+                  .range(atLeast(0))
+                  .byDefault("0.0")
+                  .doc("cut-off distance r0 of the repulsion; 0 = dx")
+                  .field([](auto& s) -> auto& { return s.repulsion_range; }));
+
+  // [[cells]]: one block per red blood cell (model.md §3).
+  t.push_back(Entry("cells[].center", ParamType::Vec2, "m")
+                  .required("where the cell starts")
+                  .doc("centre [x, y] of the cell's rest shape")
+                  .rebuild()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.center; }));
+  t.push_back(Entry("cells[].orientation", ParamType::Double, "deg")
+                  .byDefault("90.0")
+                  .doc("angle of the long axis from +x, counter-clockwise; 90 = upright")
+                  .rebuild()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.orientation; }));
+  t.push_back(Entry("cells[].radius", ParamType::Double, "m")
+                  .range(above(0))
+                  .byDefault("2.8e-06")
+                  .doc("radius r_c of the initial circle of 88 membrane nodes")
+                  .rebuild()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.radius; }));
+  t.push_back(Entry("cells[].area_ratio", ParamType::Double, "-")
+                  .range(openClosed(0.3, 1.0))
+                  .byDefault("0.54")
+                  .doc("s* = target area / initial circle area; 0.54 = healthy biconcave cell")
+                  .rebuild()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.area_ratio; }));
+  t.push_back(Entry("cells[].bending_stiffness", ParamType::Double, "J/m")
+                  .range(above(0))
+                  .byDefault("5e-10")
+                  .doc("bending constant K_b (paper Eq. 2)")
+                  .live()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.k_b; }));
+  t.push_back(Entry("cells[].stretching_stiffness", ParamType::Double, "J/m")
+                  .range(above(0))
+                  .byDefault("5e-08")
+                  .doc("stretching constant K_l (paper Eq. 1)")
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.k_l; }));
+  t.push_back(Entry("cells[].area_stiffness", ParamType::Double, "J/m")
+                  .range(above(0))
+                  .byDefault("1e-05")
+                  .doc("area penalty constant K_s (paper Eq. 3)")
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.k_s; }));
 
   // [sph]
   t.push_back(Entry("sph.h_factor", ParamType::Double, "-")
@@ -291,7 +419,7 @@ std::vector<ParamInfo> buildTable() {
 std::vector<std::string> buildSections() {
   std::vector<std::string> out;
   for (const ParamInfo& p : sceneParams()) {
-    const std::string section = p.section();
+    const std::string section = p.array().empty() ? p.section() : p.array();
     for (std::size_t dot = 0; dot != std::string::npos;) {
       dot = section.find('.', dot + 1);
       std::string prefix = section.substr(0, dot);
@@ -350,6 +478,36 @@ std::string tomlString(const std::string& v) {
   return out + "\"";
 }
 
+// suggestScenePath for a path without element indices.
+std::string suggestGeneric(std::string_view path) {
+  std::vector<std::string> known;
+  for (const ParamInfo& p : sceneParams()) known.push_back(p.key);
+  for (const std::string& s : sceneSections()) known.push_back(s);
+  const auto [parent, leaf] = splitPath(path);
+
+  // A misspelt name in the right section.
+  std::string best;
+  int best_distance = 3;
+  for (const std::string& k : known) {
+    const auto [kparent, kleaf] = splitPath(k);
+    if (kparent != parent) continue;
+    const int d = editDistance(leaf, kleaf);
+    if (d < best_distance) best = k, best_distance = d;
+  }
+  if (!best.empty()) return best;
+
+  // The right name in the wrong section.
+  for (const std::string& k : known)
+    if (splitPath(k).second == leaf) return k;
+
+  // A slip anywhere in the path.
+  for (const std::string& k : known) {
+    const int d = editDistance(path, k);
+    if (d < best_distance) best = k, best_distance = d;
+  }
+  return best;
+}
+
 }  // namespace
 
 // Interval membership with the inclusive/exclusive flags.
@@ -376,6 +534,53 @@ std::string ParamInfo::name() const {
   return std::string(splitPath(key).second);
 }
 
+// Only top-level sections are arrays: "cells[]".
+std::string ParamInfo::array() const {
+  const std::string s = section();
+  const bool is_array = s.size() > 2 && s.compare(s.size() - 2, 2, "[]") == 0;
+  return is_array ? s.substr(0, s.size() - 2) : std::string();
+}
+
+std::string ParamInfo::elementKey(std::size_t element) const {
+  const std::string a = array();
+  return a.empty() ? key : a + "[" + std::to_string(element) + "]." + name();
+}
+
+// Built once on first use and never modified.
+const std::vector<SceneArray>& sceneArrays() {
+  static const std::vector<SceneArray> arrays{
+      {"cells", [](const SceneSpec& s) { return s.cells.size(); },
+       [](SceneSpec& s, std::size_t n) { s.cells.resize(n); }}};
+  return arrays;
+}
+
+const SceneArray* findSceneArray(std::string_view name) {
+  for (const SceneArray& a : sceneArrays())
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+std::size_t paramElements(const ParamInfo& p, const SceneSpec& s) {
+  const std::string a = p.array();
+  if (a.empty()) return 1;
+  const SceneArray* array = findSceneArray(a);
+  return array ? array->size(s) : 0;
+}
+
+// "name[digits]rest" -> "name[]rest" and the number; anything else unchanged.
+ElementPath splitElementPath(std::string_view path) {
+  const std::size_t open = path.find('[');
+  const std::size_t close = path.find(']', open);
+  if (open == std::string_view::npos || close == std::string_view::npos || close == open + 1)
+    return {std::string(path), std::nullopt};
+  std::size_t index = 0;
+  const char* first = path.data() + open + 1;
+  const char* last = path.data() + close;
+  const auto [end, ec] = std::from_chars(first, last, index);
+  if (ec != std::errc() || end != last) return {std::string(path), std::nullopt};
+  return {std::string(path.substr(0, open + 1)) + std::string(path.substr(close)), index};
+}
+
 // Built once on first use and never modified.
 const std::vector<ParamInfo>& sceneParams() {
   static const std::vector<ParamInfo> table = buildTable();
@@ -398,33 +603,14 @@ bool isSceneSection(std::string_view path) {
   return std::find(s.begin(), s.end(), path) != s.end();
 }
 
-// Three passes, from the most to the least likely slip.
+// Three passes, from the most to the least likely slip, on the path without its element index,
+// which is put back into the suggestion.
 std::string suggestScenePath(std::string_view path) {
-  std::vector<std::string> known;
-  for (const ParamInfo& p : sceneParams()) known.push_back(p.key);
-  for (const std::string& s : sceneSections()) known.push_back(s);
-  const auto [parent, leaf] = splitPath(path);
-
-  // A misspelt name in the right section.
-  std::string best;
-  int best_distance = 3;
-  for (const std::string& k : known) {
-    const auto [kparent, kleaf] = splitPath(k);
-    if (kparent != parent) continue;
-    const int d = editDistance(leaf, kleaf);
-    if (d < best_distance) best = k, best_distance = d;
-  }
-  if (!best.empty()) return best;
-
-  // The right name in the wrong section.
-  for (const std::string& k : known)
-    if (splitPath(k).second == leaf) return k;
-
-  // A slip anywhere in the path.
-  for (const std::string& k : known) {
-    const int d = editDistance(path, k);
-    if (d < best_distance) best = k, best_distance = d;
-  }
+  const ElementPath element = splitElementPath(path);
+  std::string best = suggestGeneric(element.key);
+  const std::size_t open = best.find("[]");
+  if (element.index && open != std::string::npos)
+    best.insert(open + 1, std::to_string(*element.index));
   return best;
 }
 
@@ -524,13 +710,16 @@ std::string formatTomlValue(const ParamValue& v) {
 }
 
 bool paramApplies(const ParamInfo& p, const SceneSpec& s) {
-  const std::pair<const char*, const SideSpec*> sides[] = {
-      {"boundary.left.velocity", &s.left},
-      {"boundary.right.velocity", &s.right},
-      {"boundary.bottom.velocity", &s.bottom},
-      {"boundary.top.velocity", &s.top}};
+  const std::pair<const char*, const SideSpec*> sides[] = {{"boundary.left.velocity", &s.left},
+                                                           {"boundary.right.velocity", &s.right},
+                                                           {"boundary.bottom.velocity", &s.bottom},
+                                                           {"boundary.top.velocity", &s.top}};
   for (const auto& [key, side] : sides)
     if (p.key == key) return side->type == SideType::Wall;
+  if (p.key == "drive.body_force") return s.drive_mode == DriveMode::Uniform;
+  if (p.key == "drive.pressure_drop" || p.key == "drive.band_width")
+    return s.drive_mode == DriveMode::InletBand;
+  if (p.key == "stenosis.length" || p.key == "stenosis.center") return s.stenosis_throat > 0;
   return true;
 }
 

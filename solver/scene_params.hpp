@@ -60,30 +60,65 @@ struct ParamInfo {
   ParamGetter get;
   ParamSetter set;
 
-  // "boundary.left" and "type" for "boundary.left.type".
+  // "boundary.left" and "type" for "boundary.left.type"; "cells[]" and "radius" for
+  // "cells[].radius".
   std::string section() const;
   std::string name() const;
+  // The array of tables the key belongs to ("cells" for "cells[].radius"), "" for a fixed key.
+  std::string array() const;
+  // The key path of one element, "cells[2].radius"; the key itself for a fixed key.
+  std::string elementKey(std::size_t element) const;
 };
+
+// A section that is a TOML array of tables ([[cells]]): its name and its vector in SceneSpec. The
+// accessors of its keys read an element past the end as the element's default, and grow the
+// vector to reach an element past the end.
+struct SceneArray {
+  std::string name;  // "cells"
+  std::function<std::size_t(const SceneSpec& s)> size;
+  std::function<void(SceneSpec& s, std::size_t n)> resize;
+};
+
+// The arrays of tables, in table order.
+const std::vector<SceneArray>& sceneArrays();
+
+// The array with this name ("cells"), or nullptr.
+const SceneArray* findSceneArray(std::string_view name);
+
+// How many values `p` has in `s`: the size of its array, or 1 for a fixed key.
+std::size_t paramElements(const ParamInfo& p, const SceneSpec& s);
+
+// A key path with its element index taken out: "cells[2].radius" is the table key
+// "cells[].radius" of element 2. Paths without an index come back unchanged, with no index.
+struct ElementPath {
+  std::string key;                   // "cells[].radius"
+  std::optional<std::size_t> index;  // 2
+};
+ElementPath splitElementPath(std::string_view path);
 
 // The table, in the order sections and keys appear in a written scene and in the docs.
 const std::vector<ParamInfo>& sceneParams();
 
-// Every section path, parents included ("boundary" before "boundary.left"), in table order.
+// Every section path, parents included ("boundary" before "boundary.left"), in table order; an
+// array of tables by its name ("cells").
 const std::vector<std::string>& sceneSections();
 
-// The entry with exactly this key path, or nullptr.
-// False for a key that has no meaning in this scene (the velocity of a periodic side), which the
-// resolved scene therefore leaves out.
+// False for a key that has no meaning in this scene: the velocity of a periodic side, the
+// body force of an inlet-band drive, the pressure drop and band width of a uniform drive, the
+// length and centre of an absent stenosis. The checks reject such keys unless they hold their
+// default, and the resolved scene leaves them out when they do.
 bool paramApplies(const ParamInfo& p, const SceneSpec& s);
 
+// The entry with exactly this key path ("domain.dx", "cells[].radius"), or nullptr.
 const ParamInfo* findSceneParam(std::string_view key);
 
-// True for a known section path such as "fluid" or "fluid.plasma".
+// True for a known section path such as "fluid", "fluid.plasma" or "cells".
 bool isSceneSection(std::string_view path);
 
 // The known key or section path closest to an unknown `path`, for "did you mean": a sibling
 // within edit distance 2, else the same name in another section, else a path within distance 2.
-// Empty when nothing is close.
+// An element index in `path` is kept ("cells[1].raduis" -> "cells[1].radius"). Empty when
+// nothing is close.
 std::string suggestScenePath(std::string_view path);
 
 // What a value of `p` must look like, for "expected ..." messages: "a number (m)".

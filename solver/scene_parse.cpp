@@ -46,6 +46,13 @@ const char* typeName(const toml::node& n) {
   return "?";
 }
 
+// The type name with its article: "an integer", "a string".
+std::string withArticle(const char* type) {
+  return std::string(std::string_view("aeiou").find(type[0]) == std::string_view::npos ? "a "
+                                                                                       : "an ") +
+         type;
+}
+
 SourcePos toPos(const toml::source_region& r) {
   return {static_cast<int>(r.begin.line), static_cast<int>(r.begin.column)};
 }
@@ -84,6 +91,11 @@ std::string unknownReason(const std::string& what, const std::string& path) {
 
 // "a section, not a key; set one of its keys, such as 'domain.length'"
 std::string sectionReason(const std::string& section) {
+  if (findSceneArray(section))
+    for (const ParamInfo& p : sceneParams())
+      if (p.array() == section)
+        return "an array of tables, not a key; set a key of one element, such as '" +
+               p.elementKey(0) + "'";
   for (const ParamInfo& p : sceneParams())
     if (p.key.compare(0, section.size() + 1, section + ".") == 0)
       return "a section, not a key; set one of its keys, such as '" + p.key + "'";
@@ -104,16 +116,29 @@ class SceneReader {
         errors_.push_back({kSetFile, 0, 0, "", "expected key.path=value, got '" + text + "'"});
         continue;
       }
-      const ParamInfo* p = findSceneParam(key);
+      // "cells[0].radius" is the table key "cells[].radius" of element 0.
+      const ElementPath element = splitElementPath(key);
+      const ParamInfo* p = findSceneParam(element.key);
       if (!p) {
+        const bool whole_element = element.index && element.key.size() > 2 &&
+                                   findSceneArray(element.key.substr(0, element.key.size() - 2));
+        const std::string section =
+            whole_element ? element.key.substr(0, element.key.size() - 2) : key;
         errors_.push_back(
             {kSetFile, 0, 0, key,
-             isSceneSection(key) ? sectionReason(key) : unknownReason("unknown key", key)});
+             isSceneSection(section) ? sectionReason(section) : unknownReason("unknown key", key)});
         continue;
       }
-      toml::table* section = sectionFor(doc, *p);
+      if (!p->array().empty() && !element.index) {
+        errors_.push_back({kSetFile, 0, 0, key,
+                           "a key of every [[" + p->array() + "]] block; name one element, " +
+                               "such as '" + p->elementKey(0) + "'"});
+        continue;
+      }
+      toml::table* section =
+          p->array().empty() ? sectionFor(doc, *p) : elementFor(doc, *p, *element.index, key);
       if (!section) continue;
-      setOverride(*section, *p, trim(std::string_view(text).substr(eq + 1)));
+      setOverride(*section, p->name(), key, trim(std::string_view(text).substr(eq + 1)));
     }
   }
 
@@ -128,7 +153,13 @@ class SceneReader {
 
       // A key of the table.
       if (const ParamInfo* p = bare ? findSceneParam(path) : nullptr) {
-        readValue(*p, node, key_pos);
+        readValue(*p, 0, node, key_pos);
+        continue;
+      }
+
+      // An array of tables, [[cells]]: each element is read like a section of its own.
+      if (const SceneArray* array = bare ? findSceneArray(path) : nullptr) {
+        readArray(*array, node, key_pos);
         continue;
       }
 
@@ -145,18 +176,31 @@ class SceneReader {
         continue;
       }
 
-      // Anything else is a mistake; do not look inside an unknown section.
-      const SourcePos at =
-          node.is_table() && node.source().begin.line > 0 ? toPos(node.source()) : key_pos;
-      error(path, at, unknownReason(node.is_table() ? "unknown section" : "unknown key", path));
+      // Anything else is a mistake; do not look inside an unknown section ([x] or [[x]]).
+      const bool section = node.is_table() || node.is_array_of_tables();
+      const SourcePos at = section && node.source().begin.line > 0 ? toPos(node.source()) : key_pos;
+      error(path, at, unknownReason(section ? "unknown section" : "unknown key", path));
     }
   }
 
-  // Required keys nobody set: one error per absent section, else one per key at its section.
+  // Required keys nobody set: one error per absent section, else one per key at its section;
+  // in an array of tables, one per element that lacks the key, at the element's header.
   void checkRequired(const toml::table& doc) {
     std::vector<std::string> absent;  // absent sections, in table order
     for (const ParamInfo& p : sceneParams()) {
-      if (!p.required || seen_.count(p.key)) continue;
+      if (!p.required) continue;
+      if (!p.array().empty()) {
+        for (std::size_t i = 0; i < paramElements(p, spec_); ++i) {
+          const std::string key = p.elementKey(i);
+          if (seen_.count(key)) continue;
+          const auto header = spec_.positions.find(p.array() + "[" + std::to_string(i) + "]");
+          error(key, header == spec_.positions.end() ? SourcePos{} : header->second,
+                "missing required key" +
+                    (p.required_reason.empty() ? "" : " (" + p.required_reason + ")"));
+        }
+        continue;
+      }
+      if (seen_.count(p.key)) continue;
       const std::string section = p.section();
       const toml::node* node = doc.at_path(section).node();
       if (!node) {
@@ -221,32 +265,122 @@ class SceneReader {
     return current;
   }
 
-  // Store one override value: TOML when it parses as exactly one value, else a plain string.
-  void setOverride(toml::table& section, const ParamInfo& p, const std::string& value) {
+  // The table of element `index` of p's array, which the file must already have; nullptr (with
+  // an error naming the count) otherwise. --set changes an element, it never adds one.
+  toml::table* elementFor(toml::table& doc, const ParamInfo& p, std::size_t index,
+                          const std::string& key) {
+    const std::string name = p.array();
+    toml::node* node = doc.get(name);
+    if (node && node->is_table()) {
+      errors_.push_back(
+          {kSetFile, 0, 0, key,
+           "cannot set it: '" + name + "' in the scene is a table, not [[" + name + "]] blocks"});
+      return nullptr;
+    }
+    toml::array* array = node ? node->as_array() : nullptr;
+    const std::size_t count = array ? array->size() : 0;
+    if (node && !array) {
+      errors_.push_back(
+          {kSetFile, 0, 0, key, "cannot set it: '" + name + "' in the scene is not an array"});
+      return nullptr;
+    }
+    if (index >= count) {
+      const std::string has =
+          count == 0
+              ? "the scene has no [[" + name + "]] blocks"
+              : "the scene has " + std::to_string(count) + " [[" + name + "]] block" +
+                    (count == 1 ? "" : "s") + " (" + name + "[0]" +
+                    (count == 1 ? "" : " to " + name + "[" + std::to_string(count - 1) + "]") + ")";
+      errors_.push_back({kSetFile, 0, 0, key,
+                         "no element " + std::to_string(index) + ": " + has +
+                             "; --set changes an element, it does not add one"});
+      return nullptr;
+    }
+    toml::table* element = (*array)[index].as_table();
+    if (!element)
+      errors_.push_back({kSetFile, 0, 0, key,
+                         "cannot set it: " + name + "[" + std::to_string(index) +
+                             "] in the scene is not a table"});
+    return element;
+  }
+
+  // Store one override value under `name`: TOML when it parses as exactly one value, else a plain
+  // string. `key` is the full path ("cells[0].radius") the value is now attributed to.
+  void setOverride(toml::table& section, const std::string& name, const std::string& key,
+                   const std::string& value) {
     try {
       toml::table parsed =
           toml::parse(std::string_view("v = " + value), std::string_view(kSetFile));
       if (parsed.size() == 1 && parsed.contains("v")) {
-        section.insert_or_assign(p.name(), std::move(*parsed.get("v")));
-        from_set_.insert(p.key);
+        section.insert_or_assign(name, std::move(*parsed.get("v")));
+        from_set_.insert(key);
         return;
       }
     } catch (const toml::parse_error&) {
       // Not TOML: a bare word such as wall is taken as the string it spells.
     }
-    section.insert_or_assign(p.name(), value);
-    from_set_.insert(p.key);
+    section.insert_or_assign(name, value);
+    from_set_.insert(key);
   }
 
-  // Convert, range-check and store one value, remembering where it was written.
-  void readValue(const ParamInfo& p, const toml::node& node, SourcePos pos) {
-    seen_.insert(p.key);
-    if (!from_set_.count(p.key)) spec_.positions[p.key] = pos;
+  // [[cells]] blocks: size the array, then read each element's keys with the usual rules; a
+  // [cells] table or a value is a mistake worth its own message.
+  void readArray(const SceneArray& array, const toml::node& node, SourcePos key_pos) {
+    const std::string& name = array.name;
+    const toml::array* elements = node.as_array();
+    const bool all_tables =
+        elements && std::all_of(elements->begin(), elements->end(),
+                                [](const toml::node& n) { return n.is_table(); });
+    if (!all_tables) {
+      const SourcePos at = node.source().begin.line > 0 ? toPos(node.source()) : key_pos;
+      std::string got = typeName(node);
+      if (elements)
+        for (const toml::node& n : *elements)
+          if (!n.is_table()) {
+            got = "an array containing " + withArticle(typeName(n));
+            break;
+          }
+      error(name, at,
+            "expected [[" + name + "]] blocks (an array of tables), got " +
+                (node.is_table() ? "a table [" + name + "]; write [[" + name + "]], not [" + name +
+                                       "], once per element"
+                                 : got));
+      return;
+    }
+    if (elements->source().begin.line > 0) spec_.positions[name] = toPos(elements->source());
+    array.resize(spec_, elements->size());
+    for (std::size_t i = 0; i < elements->size(); ++i) {
+      const toml::table& element = *(*elements)[i].as_table();
+      const std::string prefix = name + "[" + std::to_string(i) + "]";
+      const SourcePos header = toPos(element.source());
+      if (header.line > 0) spec_.positions[prefix] = header;
+      for (auto&& [k, value] : element) {
+        const std::string key(k.str());
+        const bool bare = isBareKey(key);
+        const std::string path = prefix + "." + (bare ? key : "\"" + key + "\"");
+        const SourcePos pos = toPos(k.source());
+        if (const ParamInfo* p = bare ? findSceneParam(name + "[]." + key) : nullptr) {
+          readValue(*p, i, value, pos);
+          continue;
+        }
+        const SourcePos at =
+            value.is_table() && value.source().begin.line > 0 ? toPos(value.source()) : pos;
+        error(path, at, unknownReason(value.is_table() ? "unknown section" : "unknown key", path));
+      }
+    }
+  }
+
+  // Convert, range-check and store one value of element `element` (0 for a fixed key),
+  // remembering where it was written.
+  void readValue(const ParamInfo& p, std::size_t element, const toml::node& node, SourcePos pos) {
+    const std::string key = p.elementKey(element);
+    seen_.insert(key);
+    if (!from_set_.count(key)) spec_.positions[key] = pos;
     std::string why;
     const std::optional<ParamValue> v = convert(p, node, why);
-    if (!v) return error(p.key, pos, why);
-    if (const auto bad = checkParamValue(p, *v)) return error(p.key, pos, *bad);
-    p.set(spec_, 0, *v);
+    if (!v) return error(key, pos, why);
+    if (const auto bad = checkParamValue(p, *v)) return error(key, pos, *bad);
+    p.set(spec_, element, *v);
   }
 
   // The node as a value of p's type, or nothing with `why` set. Integers are accepted as doubles.
@@ -282,8 +416,8 @@ class SceneReader {
         }
         const auto x = number((*a)[0]), y = number((*a)[1]);
         if (!x || !y) {
-          why = "expected " + expectedText(p) + ", got an array containing a " +
-                typeName(x ? (*a)[1] : (*a)[0]);
+          why = "expected " + expectedText(p) + ", got an array containing " +
+                withArticle(typeName(x ? (*a)[1] : (*a)[0]));
           return std::nullopt;
         }
         return ParamValue{Vec2(*x, *y)};

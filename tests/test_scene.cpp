@@ -1,16 +1,20 @@
 // Tests of the scene model: parameter table, parser, semantic checks, writer and reference docs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "solver/derived.hpp"
+#include "solver/membrane.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/scene_error.hpp"
 #include "solver/scene_params.hpp"
@@ -34,12 +38,44 @@ const std::string kMinimal =
     "[time]\n"                   // 7
     "end = 1.5\n";               // 8
 
+// The paper's capillary (model.md §5) with two upright cells, in as few lines as the tests need.
+const std::string kCapillary =
+    "[domain]\n"                  // 1
+    "length = 5e-5\n"             // 2
+    "height = 9.6e-6\n"           // 3
+    "dx = 2e-7\n"                 // 4
+    "[sph]\n"                     // 5
+    "expected_speed = 0.05\n"     // 6
+    "[time]\n"                    // 7
+    "end = 4e-4\n"                // 8
+    "dt = 1e-9\n"                 // 9
+    "[drive]\n"                   // 10
+    "mode = \"inlet_band\"\n"     // 11
+    "pressure_drop = 512.5\n"     // 12
+    "band_width = 1e-6\n"         // 13
+    "[[cells]]\n"                 // 14
+    "center = [3e-6, 4.8e-6]\n"   // 15
+    "[[cells]]\n"                 // 16
+    "center = [8e-6, 4.8e-6]\n";  // 17
+
+// `text` with `line` (1-based) replaced by `replacement`.
+std::string withLine(const std::string& text, int line, const std::string& replacement) {
+  std::istringstream in(text);
+  std::string out, l;
+  for (int n = 1; std::getline(in, l); ++n) out += (n == line ? replacement : l) + "\n";
+  return out;
+}
+
+// The first `n` lines of `text`.
+std::string firstLines(const std::string& text, int n) {
+  std::size_t end = 0;
+  for (int i = 0; i < n && end != std::string::npos; ++i) end = text.find('\n', end) + 1;
+  return text.substr(0, end);
+}
+
 // kMinimal with `line` (1-based) replaced by `text`.
 std::string minimalWith(int line, const std::string& text) {
-  std::istringstream in(kMinimal);
-  std::string out, l;
-  for (int n = 1; std::getline(in, l); ++n) out += (n == line ? text : l) + "\n";
-  return out;
+  return withLine(kMinimal, line, text);
 }
 
 std::string formatAll(const std::vector<SceneError>& errors) {
@@ -67,6 +103,19 @@ std::vector<SceneError> checkErrors(const std::string& extra) {
   return checkScene(parsedSpec(extra));
 }
 
+// Errors of checkScene on `text`, which must parse.
+std::vector<SceneError> checkText(const std::string& text) {
+  const ParseResult r = parseSceneString(text, "test.toml");
+  EXPECT_TRUE(r.ok()) << formatAll(r.errors);
+  return r.ok() ? checkScene(*r.spec) : std::vector<SceneError>{};
+}
+
+// A check expected to find exactly one error.
+SceneError onlyCheckError(const std::vector<SceneError>& errors) {
+  EXPECT_EQ(errors.size(), 1u) << formatAll(errors);
+  return errors.empty() ? SceneError{} : errors.front();
+}
+
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream ss;
@@ -87,11 +136,14 @@ bool bitsEqual(const ParamValue& a, const ParamValue& b) {
   return a == b;
 }
 
-// Every field of the table equal bit for bit.
+// Every field of the table equal bit for bit, in every element of the arrays.
 void expectSameSpec(const SceneSpec& a, const SceneSpec& b) {
+  ASSERT_EQ(a.cells.size(), b.cells.size());
   for (const ParamInfo& p : sceneParams())
-    EXPECT_TRUE(bitsEqual(p.get(a, 0), p.get(b, 0)))
-        << p.key << ": " << formatTomlValue(p.get(a, 0)) << " vs " << formatTomlValue(p.get(b, 0));
+    for (std::size_t i = 0; i < paramElements(p, a); ++i)
+      EXPECT_TRUE(bitsEqual(p.get(a, i), p.get(b, i)))
+          << p.elementKey(i) << ": " << formatTomlValue(p.get(a, i)) << " vs "
+          << formatTomlValue(p.get(b, i));
 }
 
 // write -> parse, which must succeed.
@@ -173,6 +225,76 @@ TEST(SceneParams, GuiFlagsMarkViscosityAndBodyForceLiveAndGeometryRebuild) {
     EXPECT_TRUE(findSceneParam(key)->live_editable) << key;
   for (const char* key : {"domain.length", "domain.height", "domain.dx", "boundary.top.type"})
     EXPECT_TRUE(findSceneParam(key)->needs_rebuild) << key;
+}
+
+TEST(SceneParams, CellStiffnessIsLiveAndCellGeometryRebuilds) {
+  EXPECT_TRUE(findSceneParam("cells[].bending_stiffness")->live_editable);
+  for (const char* key : {"cells[].center", "cells[].radius", "cells[].area_ratio",
+                          "cells[].orientation", "stenosis.throat", "fluid.membrane.density"})
+    EXPECT_TRUE(findSceneParam(key)->needs_rebuild) << key;
+  EXPECT_TRUE(findSceneParam("fluid.membrane.viscosity")->live_editable);
+  EXPECT_TRUE(findSceneParam("drive.pressure_drop")->live_editable);
+}
+
+TEST(SceneParams, NewKeysCarryTheirUnitsRangesAndDefaults) {
+  struct Row {
+    const char* key;
+    const char* unit;
+    const char* range;
+    const char* default_text;
+  };
+  for (const Row& row : std::vector<Row>{{"fluid.membrane.density", "kg/m^3", "> 0", "1098.0"},
+                                         {"fluid.membrane.viscosity", "Pa s", ">= 0", "0.001"},
+                                         {"drive.mode", "-", "", "\"uniform\""},
+                                         {"drive.pressure_drop", "Pa", ">= 0", "0.0"},
+                                         {"drive.band_width", "m", "> 0", "1e-06"},
+                                         {"repulsion.strength", "m^2/s^2", ">= 0", "0.0"},
+                                         {"repulsion.range", "m", ">= 0", "0.0"},
+                                         {"stenosis.throat", "m", ">= 0", "0.0"},
+                                         {"stenosis.length", "m", ">= 0", "0.0"},
+                                         {"stenosis.center", "m", "", "0.0"},
+                                         {"cells[].center", "m", "", ""},
+                                         {"cells[].orientation", "deg", "", "90.0"},
+                                         {"cells[].radius", "m", "> 0", "2.8e-06"},
+                                         {"cells[].area_ratio", "-", "(0.3, 1]", "0.54"},
+                                         {"cells[].bending_stiffness", "J/m", "> 0", "5e-10"},
+                                         {"cells[].stretching_stiffness", "J/m", "> 0", "5e-08"},
+                                         {"cells[].area_stiffness", "J/m", "> 0", "1e-05"}}) {
+    const ParamInfo* p = findSceneParam(row.key);
+    ASSERT_NE(p, nullptr) << row.key;
+    EXPECT_EQ(p->unit, row.unit) << row.key;
+    EXPECT_EQ(p->range.text(), row.range) << row.key;
+    EXPECT_EQ(p->default_text, row.default_text) << row.key;
+  }
+  EXPECT_TRUE(findSceneParam("cells[].center")->required);
+  EXPECT_EQ(findSceneParam("drive.mode")->choices,
+            (std::vector<std::string>{"uniform", "inlet_band"}));
+}
+
+TEST(SceneParams, ElementPathsSplitIntoTableKeyAndIndex) {
+  const ElementPath e = splitElementPath("cells[12].radius");
+  EXPECT_EQ(e.key, "cells[].radius");
+  EXPECT_EQ(e.index, std::optional<std::size_t>(12));
+  EXPECT_FALSE(splitElementPath("domain.dx").index);
+  EXPECT_FALSE(splitElementPath("cells[].radius").index);
+  EXPECT_FALSE(splitElementPath("cells[x].radius").index);
+  EXPECT_EQ(findSceneParam("cells[].radius")->elementKey(2), "cells[2].radius");
+  EXPECT_EQ(findSceneParam("cells[].radius")->array(), "cells");
+  EXPECT_EQ(findSceneParam("domain.dx")->elementKey(2), "domain.dx");
+  EXPECT_TRUE(isSceneSection("cells"));
+}
+
+TEST(SceneParams, ElementAccessorsReadDefaultsPastTheEndAndGrowTheArrayOnWrite) {
+  SceneSpec s;
+  const ParamInfo& radius = *findSceneParam("cells[].radius");
+  EXPECT_EQ(std::get<double>(radius.get(s, 3)), CellSpec{}.radius);
+  EXPECT_TRUE(s.cells.empty());
+  radius.set(s, 1, 3.3e-6);
+  ASSERT_EQ(s.cells.size(), 2u);
+  EXPECT_EQ(s.cells[1].radius, 3.3e-6);
+  EXPECT_EQ(s.cells[0].radius, CellSpec{}.radius);
+  EXPECT_EQ(paramElements(radius, s), 2u);
+  EXPECT_EQ(paramElements(*findSceneParam("domain.dx"), s), 1u);
 }
 
 TEST(SceneParams, RangeTextUsesComparisonsAndIntervals) {
@@ -275,6 +397,16 @@ TEST(SceneParse, WrongTypeForAnIntegerKeyRejectsFloats) {
   EXPECT_EQ(e.reason, "expected an integer (steps), got float");
 }
 
+TEST(SceneParse, VectorOfTheWrongElementTypeNamesItWithItsArticle) {
+  const SceneError e =
+      onlyError(parseSceneString(kMinimal + "[drive]\nbody_force = [1, \"x\"]\n", "s.toml"));
+  EXPECT_EQ(e.reason, "expected an array of two numbers (m/s^2), got an array containing a string");
+  const SceneError b =
+      onlyError(parseSceneString(kMinimal + "[drive]\nbody_force = [true, 1]\n", "s.toml"));
+  EXPECT_EQ(b.reason,
+            "expected an array of two numbers (m/s^2), got an array containing a boolean");
+}
+
 TEST(SceneParse, WrongVectorLengthIsReported) {
   const SceneError e =
       onlyError(parseSceneString(kMinimal + "[drive]\nbody_force = [1, 2, 3]\n", "s.toml"));
@@ -369,7 +501,160 @@ TEST(SceneParse, AllErrorsAreCollectedInLineOrder) {
             "m.toml: time: missing required section [time], which must set end\n");
 }
 
+// ---- Parsing: [[cells]] and the new sections -------------------------------------------------
+
+TEST(SceneParse, CellsAreReadAsAnArrayOfTablesWithPositionsPerElement) {
+  const ParseResult r = parseSceneString(kCapillary +
+                                             "radius = 3.3e-6\n"              // 18
+                                             "[[cells]]\n"                    // 19
+                                             "center = [13e-6, 4.8e-6]\n"     // 20
+                                             "orientation = 0\n"              // 21
+                                             "area_ratio = 0.6\n"             // 22
+                                             "bending_stiffness = 2.5e-8\n"   // 23
+                                             "stretching_stiffness = 6e-8\n"  // 24
+                                             "area_stiffness = 2e-5\n",       // 25
+                                         "c.toml");
+  ASSERT_TRUE(r.ok()) << formatAll(r.errors);
+  const SceneSpec& s = *r.spec;
+  ASSERT_EQ(s.cells.size(), 3u);
+  EXPECT_EQ(s.cells[0].center, Vec2(3e-6, 4.8e-6));
+  EXPECT_EQ(s.cells[0].radius, 2.8e-6);
+  EXPECT_EQ(s.cells[1].radius, 3.3e-6);
+  EXPECT_EQ(s.cells[2].orientation, 0.0);
+  EXPECT_EQ(s.cells[2].area_ratio, 0.6);
+  EXPECT_EQ(s.cells[2].k_b, 2.5e-8);
+  EXPECT_EQ(s.cells[2].k_l, 6e-8);
+  EXPECT_EQ(s.cells[2].k_s, 2e-5);
+  EXPECT_EQ(s.drive_mode, DriveMode::InletBand);
+  EXPECT_EQ(s.pressure_drop, 512.5);
+  ASSERT_TRUE(s.positions.count("cells[2].area_ratio"));
+  EXPECT_EQ(s.positions.at("cells[2].area_ratio").line, 22);
+  EXPECT_EQ(s.positions.at("cells[1].radius").line, 18);
+  ASSERT_TRUE(s.positions.count("cells[1]"));
+  EXPECT_EQ(s.positions.at("cells[1]").line, 16);
+  EXPECT_FALSE(s.positions.count("cells[0].radius")) << "a defaulted key has no position";
+}
+
+TEST(SceneParse, NoCellsBlockMeansNoCells) {
+  EXPECT_TRUE(parsedSpec().cells.empty());
+}
+
+TEST(SceneParse, NewSectionsAreRead) {
+  const SceneSpec s = parsedSpec(
+      "[fluid.membrane]\ndensity = 1100\nviscosity = 2e-3\n"
+      "[repulsion]\nstrength = 1e-4\nrange = 1e-5\n"
+      "[stenosis]\nthroat = 5e-4\nlength = 1e-4\ncenter = 1.25e-4\n");
+  EXPECT_EQ(s.membrane.density, 1100.0);
+  EXPECT_EQ(s.membrane.viscosity, 2e-3);
+  EXPECT_EQ(s.repulsion_strength, 1e-4);
+  EXPECT_EQ(s.repulsion_range, 1e-5);
+  EXPECT_EQ(s.stenosis_throat, 5e-4);
+  EXPECT_EQ(s.stenosis_length, 1e-4);
+  EXPECT_EQ(s.stenosis_center, 1.25e-4);
+}
+
+TEST(SceneParse, ErrorInACellNamesTheElement) {
+  const SceneError e = onlyError(parseSceneString(kCapillary + "radius = -1\n", "s.toml"));
+  EXPECT_EQ(e.format(), "s.toml:18:1: cells[1].radius: out of range: got -1 m, allowed > 0 m");
+}
+
+TEST(SceneParse, WrongTypeInACellNamesTheElement) {
+  const SceneError e =
+      onlyError(parseSceneString(withLine(kCapillary, 15, "center = 3e-6"), "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:15:1: cells[0].center: expected an array of two numbers (m), got float");
+}
+
+TEST(SceneParse, UnknownKeyInACellSuggestsTheKeyOfTheSameElement) {
+  const SceneError e = onlyError(parseSceneString(kCapillary + "raduis = 3e-6\n", "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:18:1: cells[1].raduis: unknown key; did you mean 'cells[1].radius'?");
+}
+
+TEST(SceneParse, CellsWrittenAsATableIsRejected) {
+  const SceneError e =
+      onlyError(parseSceneString(kMinimal + "[cells]\ncenter = [1e-4, 5e-4]\n", "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:9:1: cells: expected [[cells]] blocks (an array of tables), got a table "
+            "[cells]; write [[cells]], not [cells], once per element");
+}
+
+TEST(SceneParse, CellsGivenAsAValueIsRejected) {
+  const SceneError e = onlyError(parseSceneString("cells = [1, 2]\n" + kMinimal, "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:1:9: cells: expected [[cells]] blocks (an array of tables), got an array "
+            "containing an integer");
+}
+
+TEST(SceneParse, MisspeltCellsBlockSuggestsCells) {
+  const SceneError e =
+      onlyError(parseSceneString(kMinimal + "[[cell]]\ncenter = [1e-4, 5e-4]\n", "s.toml"));
+  EXPECT_EQ(e.format(), "s.toml:9:1: cell: unknown section; did you mean 'cells'?");
+}
+
+TEST(SceneParse, CellWithoutACenterPointsAtItsBlock) {
+  const SceneError e =
+      onlyError(parseSceneString(withLine(kCapillary, 17, "radius = 2.8e-6"), "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:16:1: cells[1].center: missing required key (where the cell starts)");
+}
+
+TEST(SceneParse, UnknownDriveModeListsTheModes) {
+  const SceneError e =
+      onlyError(parseSceneString(withLine(kCapillary, 11, "mode = \"pressure\""), "s.toml"));
+  EXPECT_EQ(e.format(),
+            "s.toml:11:1: drive.mode: unknown value \"pressure\"; allowed: \"uniform\", "
+            "\"inlet_band\"");
+}
+
 // ---- --set overrides ---------------------------------------------------------------------------
+
+TEST(SceneOverride, ChangesOneKeyOfOneCell) {
+  const ParseResult r =
+      parseSceneString(kCapillary, "s.toml", {"cells[0].bending_stiffness=2.5e-8"});
+  ASSERT_TRUE(r.ok()) << formatAll(r.errors);
+  EXPECT_EQ(r.spec->cells[0].k_b, 2.5e-8);
+  EXPECT_EQ(r.spec->cells[1].k_b, CellSpec{}.k_b);
+}
+
+TEST(SceneOverride, CellIndexPastTheEndNamesTheCount) {
+  const SceneError e = onlyError(parseSceneString(kCapillary, "s.toml", {"cells[2].radius=3e-6"}));
+  EXPECT_EQ(e.format(),
+            "--set: cells[2].radius: no element 2: the scene has 2 [[cells]] blocks (cells[0] to "
+            "cells[1]); --set changes an element, it does not add one");
+  const SceneError none = onlyError(parseSceneString(kMinimal, "s.toml", {"cells[0].radius=3e-6"}));
+  EXPECT_EQ(none.reason,
+            "no element 0: the scene has no [[cells]] blocks; --set changes an element, it does "
+            "not add one");
+}
+
+TEST(SceneOverride, CellKeyWithoutAnIndexIsRejected) {
+  const SceneError e = onlyError(parseSceneString(kCapillary, "s.toml", {"cells[].radius=3e-6"}));
+  EXPECT_EQ(e.format(),
+            "--set: cells[].radius: a key of every [[cells]] block; name one element, such as "
+            "'cells[0].radius'");
+}
+
+TEST(SceneOverride, BadCellValueIsAnErrorFromSetNamingTheElement) {
+  const SceneError e =
+      onlyError(parseSceneString(kCapillary, "s.toml", {"cells[1].area_ratio=0.2"}));
+  EXPECT_EQ(e.format(), "--set: cells[1].area_ratio: out of range: got 0.2, allowed (0.3, 1]");
+}
+
+TEST(SceneOverride, WholeCellsArrayIsNotAKey) {
+  const SceneError e = onlyError(parseSceneString(kCapillary, "s.toml", {"cells=1"}));
+  EXPECT_EQ(e.format(),
+            "--set: cells: an array of tables, not a key; set a key of one element, such as "
+            "'cells[0].center'");
+}
+
+TEST(SceneOverride, MisspeltCellKeySuggestsTheSameElement) {
+  const SceneError e =
+      onlyError(parseSceneString(kCapillary, "s.toml", {"cells[1].bending_stifness=1e-9"}));
+  EXPECT_EQ(e.format(),
+            "--set: cells[1].bending_stifness: unknown key; did you mean "
+            "'cells[1].bending_stiffness'?");
+}
 
 TEST(SceneOverride, ReplacesAValueFromTheFile) {
   const ParseResult r = parseSceneString(kMinimal, "s.toml", {"time.end=3", "domain.dx = 5e-5"});
@@ -438,11 +723,82 @@ TEST(SceneOverride, CanSupplyARequiredKey) {
 // ---- Semantic checks ---------------------------------------------------------------------------
 
 TEST(SceneCheck, ShippedScenesParseAndCheckClean) {
-  for (const char* name : {"poiseuille.toml", "couette.toml"}) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(kScenes))
+    if (entry.path().extension() == ".toml") names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  for (const char* expected :
+       {"capillary_one_cell.toml", "capillary_three_cells.toml", "capillary_two_cells.toml",
+        "couette.toml", "poiseuille.toml", "shear_s06.toml", "stenosis_two_cells.toml"})
+    EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
+  for (const std::string& name : names) {
     const ParseResult r = parseSceneFile(kScenes + "/" + name);
     ASSERT_TRUE(r.ok()) << name << "\n" << formatAll(r.errors);
     EXPECT_TRUE(checkScene(*r.spec).empty()) << name << "\n" << formatAll(checkScene(*r.spec));
   }
+}
+
+TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
+  for (const auto& [name, xs] : std::vector<std::pair<std::string, std::vector<double>>>{
+           {"capillary_one_cell.toml", {3e-6}},
+           {"capillary_two_cells.toml", {3e-6, 8e-6}},
+           {"capillary_three_cells.toml", {3e-6, 8e-6, 13e-6}}}) {
+    const ParseResult r = parseSceneFile(kScenes + "/" + name);
+    ASSERT_TRUE(r.ok()) << name << "\n" << formatAll(r.errors);
+    const SceneSpec& s = *r.spec;
+    EXPECT_EQ(s.length, 5e-5) << name;
+    EXPECT_EQ(s.height, 9.6e-6) << name;
+    EXPECT_EQ(s.dx, 2e-7) << name;
+    EXPECT_EQ(s.plasma.density, 1025.0) << name;
+    EXPECT_EQ(s.cytoplasm.density, 1050.0) << name;
+    EXPECT_EQ(s.membrane.density, 1098.0) << name;
+    for (const PhaseSpec* p : {&s.plasma, &s.cytoplasm, &s.membrane})
+      EXPECT_EQ(p->viscosity, 1e-3) << name;
+    EXPECT_EQ(s.drive_mode, DriveMode::InletBand) << name;
+    EXPECT_EQ(s.pressure_drop, 512.5) << name;
+    EXPECT_EQ(s.band_width, 1e-6) << name;
+    EXPECT_EQ(s.expected_speed, 0.05) << name;
+    EXPECT_EQ(s.end_time, 4e-4) << name;
+    EXPECT_EQ(s.dt, 1e-9) << name;
+    EXPECT_EQ(s.output_interval, 1e-5) << name;
+    EXPECT_EQ(s.left.type, SideType::Periodic) << name;
+    EXPECT_EQ(s.bottom.type, SideType::Wall) << name;
+    ASSERT_EQ(s.cells.size(), xs.size()) << name;
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      EXPECT_EQ(s.cells[i].center, Vec2(xs[i], 4.8e-6)) << name << " cell " << i;
+      EXPECT_EQ(s.cells[i].orientation, 90.0) << name;
+      EXPECT_EQ(s.cells[i].radius, 2.8e-6) << name;
+      EXPECT_EQ(s.cells[i].area_ratio, 0.54) << name;
+    }
+  }
+}
+
+TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
+  const ParseResult st = parseSceneFile(kScenes + "/stenosis_two_cells.toml");
+  ASSERT_TRUE(st.ok()) << formatAll(st.errors);
+  EXPECT_EQ(st.spec->length, 6e-5);
+  EXPECT_EQ(st.spec->height, 9.6e-6);
+  EXPECT_EQ(st.spec->stenosis_throat, 5.6e-6);
+  EXPECT_EQ(st.spec->stenosis_length, 1e-5);
+  EXPECT_EQ(st.spec->stenosis_center, 3e-5);
+  EXPECT_EQ(st.spec->pressure_drop, 615.0);
+  ASSERT_EQ(st.spec->cells.size(), 2u);
+  EXPECT_EQ(st.spec->cells[0].center.x(), 3e-6);
+  EXPECT_EQ(st.spec->cells[1].center.x(), 8e-6);
+
+  const ParseResult sh = parseSceneFile(kScenes + "/shear_s06.toml");
+  ASSERT_TRUE(sh.ok()) << formatAll(sh.errors);
+  EXPECT_EQ(sh.spec->top.velocity, Vec2(2e-3, 0.0));
+  EXPECT_EQ(sh.spec->bottom.velocity, Vec2(-2e-3, 0.0));
+  EXPECT_EQ(sh.spec->left.type, SideType::Periodic);
+  EXPECT_EQ(sh.spec->length, 3e-5);
+  EXPECT_EQ(sh.spec->height, 1.4e-5);
+  EXPECT_LE(2 * kHealthyRadius / sh.spec->height, 0.4 + 1e-12);  // confinement 2 R0 / W
+  EXPECT_EQ(sh.spec->end_time, 0.02);
+  ASSERT_EQ(sh.spec->cells.size(), 1u);
+  EXPECT_EQ(sh.spec->cells[0].center, Vec2(1.5e-5, 7e-6));
+  EXPECT_EQ(sh.spec->cells[0].orientation, 0.0);
+  EXPECT_EQ(sh.spec->cells[0].area_ratio, 0.6);
 }
 
 TEST(SceneCheck, ShippedScenesAreTheMorrisSetUp) {
@@ -614,6 +970,224 @@ TEST(SceneCheck, AllSemanticErrorsAreCollected) {
   EXPECT_EQ(errors.size(), 3u) << formatAll(errors);
 }
 
+// ---- Semantic checks: drive, stenosis and cells -------------------------------------------------
+
+TEST(SceneCheck, PapersCapillaryWithTwoCellsChecksClean) {
+  EXPECT_TRUE(checkText(kCapillary).empty()) << formatAll(checkText(kCapillary));
+}
+
+TEST(SceneCheck, InletBandWithoutAPressureDropIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 12, "pressure_drop = 0")));
+  EXPECT_EQ(e.format(),
+            "test.toml:12:1: drive.pressure_drop: an inlet_band drive needs pressure_drop > 0 (the "
+            "inlet pressure, outlet 0), got 0 Pa");
+}
+
+TEST(SceneCheck, InletBandNeedsAPeriodicXAxis) {
+  const SceneError e = onlyCheckError(checkText(
+      kCapillary + "[boundary.left]\ntype = \"wall\"\n[boundary.right]\ntype = \"wall\"\n"));
+  EXPECT_EQ(e.format(),
+            "test.toml:11:1: drive.mode: an inlet_band drive needs a periodic x axis, so that the "
+            "plasma leaving at x = length re-enters through the band at x = 0; make "
+            "boundary.left and boundary.right periodic");
+}
+
+TEST(SceneCheck, InletBandNotShorterThanTheDomainIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 13, "band_width = 5e-5")));
+  EXPECT_EQ(e.format(),
+            "test.toml:13:1: drive.band_width: band width 5e-05 m is not shorter than the domain "
+            "length 5e-05 m; the band 0 <= x < band_width is a strip at the inlet");
+}
+
+TEST(SceneCheck, InletBandNarrowerThanDxIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 13, "band_width = 1e-7")));
+  EXPECT_EQ(e.reason,
+            "band width 1e-07 m is narrower than dx = 2e-07 m, so the band may hold no particle "
+            "column; use at least dx");
+}
+
+TEST(SceneCheck, PressureDropWithAUniformDriveIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 11, "mode = \"uniform\"")));
+  EXPECT_EQ(e.format(),
+            "test.toml:12:1: drive.pressure_drop: has no effect with drive.mode = \"uniform\"; set "
+            "drive.mode = \"inlet_band\" to drive the flow by a pressure drop, or remove it");
+}
+
+TEST(SceneCheck, BodyForceWithAnInletBandIsRejected) {
+  const SceneError e =
+      onlyCheckError(checkText(withLine(kCapillary, 13, "band_width = 1e-6\nbody_force = [1, 0]")));
+  EXPECT_EQ(e.format(),
+            "test.toml:14:1: drive.body_force: has no effect with drive.mode = \"inlet_band\", "
+            "which drives the flow by drive.pressure_drop; set drive.mode = \"uniform\" or "
+            "remove it");
+}
+
+TEST(SceneCheck, StenosisLengthWithoutAThroatIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors("[stenosis]\nlength = 1e-4\n"));
+  EXPECT_EQ(e.format(),
+            "test.toml:10:1: stenosis.length: has no effect while stenosis.throat = 0 (a straight "
+            "channel); set stenosis.throat, or remove it");
+}
+
+// kMinimal (a 0.25 x 1 mm channel) with a stenosis of throat 0.5 mm over its whole length.
+const std::string kStenosis =
+    "[stenosis]\n"         // 9
+    "throat = 5e-4\n"      // 10
+    "length = 2.5e-4\n"    // 11
+    "center = 1.25e-4\n";  // 12
+
+TEST(SceneCheck, StenosisOfTheWholeLengthIsAccepted) {
+  EXPECT_TRUE(checkErrors(kStenosis).empty()) << formatAll(checkErrors(kStenosis));
+}
+
+TEST(SceneCheck, StenosisNeedsBottomAndTopWalls) {
+  const auto errors = checkErrors(
+      kStenosis + "[boundary.bottom]\ntype = \"periodic\"\n[boundary.top]\ntype = \"periodic\"\n");
+  const SceneError e = onlyCheckError(errors);
+  EXPECT_EQ(e.format(),
+            "test.toml:10:1: stenosis.throat: a stenosis narrows the bottom and top walls, but "
+            "boundary.bottom and boundary.top are periodic; make boundary.bottom and boundary.top "
+            "walls");
+}
+
+TEST(SceneCheck, ThroatNotNarrowerThanTheChannelIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors(withLine(kStenosis, 2, "throat = 1e-3")));
+  EXPECT_EQ(e.reason,
+            "throat 0.001 m is not narrower than the channel height 0.001 m; use a smaller throat, "
+            "or 0 for a straight channel");
+}
+
+TEST(SceneCheck, UnresolvedThroatIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors(withLine(kStenosis, 2, "throat = 7.5e-5")));
+  EXPECT_EQ(e.reason,
+            "throat not resolved: 3 particle spacings across the throat, at least 4 needed; reduce "
+            "dx");
+}
+
+TEST(SceneCheck, StenosisWithoutALengthIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors(withLine(kStenosis, 3, "length = 0")));
+  EXPECT_EQ(e.format(),
+            "test.toml:11:1: stenosis.length: a stenosis (throat 5e-04 m) needs length > 0, got 0 "
+            "m");
+}
+
+TEST(SceneCheck, ConstrictionLeavingTheDomainIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors(withLine(kStenosis, 4, "center = 1e-4")));
+  EXPECT_EQ(e.format(),
+            "test.toml:12:1: stenosis.center: the constriction center -+ length/2 = [-2.5e-05, "
+            "0.000225] m leaves the domain [0, 0.00025] m; move stenosis.center or shorten "
+            "stenosis.length");
+}
+
+TEST(SceneCheck, DxThatDoesNotResolveTheMembraneIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 4, "dx = 4e-7")));
+  EXPECT_EQ(e.format(),
+            "test.toml:4:1: domain.dx: dx = 4e-07 m does not resolve the membrane of cells[0]: "
+            "its spring length 2 pi r_c / 88 is 1.999e-07 m, and dx may be at most 1.5 times "
+            "that, 2.999e-07 m; reduce dx");
+}
+
+TEST(SceneCheck, CellCrossingAWallIsRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(kCapillary, 15, "center = [3e-6, 2e-6]")));
+  EXPECT_EQ(e.format(),
+            "test.toml:15:1: cells[0].center: cells[0] leaves the channel: its rest shape crosses "
+            "the bottom wall by 1.809 um; every node of its rest shape (rotated by its "
+            "orientation) must be at least dx = 0.2 um from the wall surface");
+}
+
+TEST(SceneCheck, CellCloserThanDxToAWallIsRejected) {
+  const SceneError e =
+      onlyCheckError(checkText(withLine(kCapillary, 17, "center = [8e-6, 5.7e-6]")));
+  EXPECT_EQ(
+      e.format(),
+      "test.toml:17:1: cells[1].center: cells[1] is too close to the top wall: its rest "
+      "shape comes within 0.0908 um of the wall surface; every node of its rest shape (rotated "
+      "by its orientation) must be at least dx = 0.2 um from the wall surface");
+}
+
+TEST(SceneCheck, CellLyingAlongTheChannelFitsWhereAnUprightOneWouldNot) {
+  // Upright, the 7.6 um cell does not fit a 7 um channel; lying along x (orientation 0) it does.
+  const std::string head = withLine(firstLines(kCapillary, 13), 3, "height = 7e-6");
+  const std::string upright =
+      head + "[[cells]]\ncenter = [3e-6, 3.5e-6]\n[[cells]]\ncenter = [8e-6, 3.5e-6]\n";
+  const std::string flat = head +
+                           "[[cells]]\ncenter = [4e-6, 3.5e-6]\norientation = 0\n"
+                           "[[cells]]\ncenter = [14e-6, 3.5e-6]\norientation = 0\n";
+  EXPECT_EQ(checkText(upright).size(), 2u) << formatAll(checkText(upright));
+  EXPECT_TRUE(checkText(flat).empty()) << formatAll(checkText(flat));
+}
+
+TEST(SceneCheck, CellLongerThanThePeriodicLengthIsRejected) {
+  // Lying along x the cell is 7.6 um long; with dx to its own image it needs 7.8 um.
+  const std::string head = withLine(firstLines(kCapillary, 13), 2, "length = 7.8e-6");
+  const SceneError e =
+      onlyCheckError(checkText(head + "[[cells]]\ncenter = [3.9e-6, 4.8e-6]\norientation = 0\n"));
+  EXPECT_EQ(e.format(),
+            "test.toml:15:1: cells[0].center: cells[0] does not fit the periodic length: its rest "
+            "shape is 7.618 um across x, which with dx = 0.2 um to its own periodic image needs "
+            "7.818 um, but domain.length is 7.8 um");
+}
+
+TEST(SceneCheck, IntersectingCellsAreRejectedNamingBoth) {
+  const SceneError e =
+      onlyCheckError(checkText(withLine(kCapillary, 17, "center = [4e-6, 4.8e-6]")));
+  EXPECT_EQ(e.format(),
+            "test.toml:17:1: cells[1].center: cells[1] overlaps cells[0]: their rest shapes "
+            "intersect (a node of one lies inside the other; smallest node-to-membrane distance "
+            "0.06105 um); their membranes must stay at least dx = 0.2 um apart");
+}
+
+TEST(SceneCheck, CellsCloserThanDxAreRejectedWithTheirDistance) {
+  // Upright cells are 2.117 um thick: centres 2.2 um apart leave a gap of about 0.08 um.
+  const SceneError e =
+      onlyCheckError(checkText(withLine(kCapillary, 17, "center = [5.2e-6, 4.8e-6]")));
+  EXPECT_EQ(
+      e.format(),
+      "test.toml:17:1: cells[1].center: cells[1] overlaps cells[0]: their rest shapes come "
+      "within 0.08332 um of each other; their membranes must stay at least dx = 0.2 um apart");
+}
+
+TEST(SceneCheck, CellsAsCloseAsThePapersSpacingAreAccepted) {
+  // l2 = 3 um (paper §3.3), the closest spacing the paper studies.
+  EXPECT_TRUE(checkText(withLine(kCapillary, 17, "center = [6e-6, 4.8e-6]")).empty());
+}
+
+TEST(SceneCheck, CellsOverlappingAcrossThePeriodicBoundaryAreRejected) {
+  const SceneError e = onlyCheckError(checkText(withLine(
+      withLine(kCapillary, 15, "center = [0.5e-6, 4.8e-6]"), 17, "center = [49.6e-6, 4.8e-6]")));
+  EXPECT_EQ(e.key, "cells[1].center");
+  EXPECT_EQ(e.reason.rfind("cells[1] overlaps cells[0]: their rest shapes intersect", 0), 0u)
+      << e.reason;
+}
+
+TEST(SceneCheck, CellThickerThanTheThroatIsRejected) {
+  const SceneError e = onlyCheckError(checkText(
+      firstLines(kCapillary, 15) + "[stenosis]\nthroat = 2e-6\nlength = 1e-5\ncenter = 3e-5\n"));
+  EXPECT_EQ(e.format(),
+            "test.toml:14:1: cells[0].radius: cells[0] cannot pass the stenosis: its rest-shape "
+            "thickness 2.117 um (the narrowest it can squeeze to without compressing its area) "
+            "exceeds the throat diameter stenosis.throat = 2 um");
+}
+
+TEST(SceneCheck, CellInTheThroatIsCheckedAgainstTheNarrowedWalls) {
+  // Upright (7.6 um) at the 5.6 um throat it crosses the walls; far from the throat it fits.
+  const std::string stenosis = "[stenosis]\nthroat = 5.6e-6\nlength = 1e-5\ncenter = 3e-5\n";
+  const SceneError e =
+      onlyCheckError(checkText(withLine(kCapillary, 17, "center = [30e-6, 4.8e-6]") + stenosis));
+  EXPECT_EQ(e.key, "cells[1].center");
+  EXPECT_EQ(e.reason.rfind("cells[1] leaves the channel: its rest shape crosses the ", 0), 0u)
+      << e.reason;
+  EXPECT_TRUE(checkText(kCapillary + stenosis).empty())
+      << formatAll(checkText(kCapillary + stenosis));
+}
+
+TEST(SceneCheck, ErrorOnADefaultedCellKeyPointsAtItsBlock) {
+  SceneSpec s = parseSceneString(kCapillary, "test.toml").spec.value();
+  s.cells[1].radius = -1.0;  // as the GUI might set it
+  const SceneError e = onlyCheckError(checkScene(s));
+  EXPECT_EQ(e.format(), "test.toml:16:1: cells[1].radius: out of range: got -1 m, allowed > 0 m");
+}
+
 // ---- Writing the resolved scene ----------------------------------------------------------------
 
 TEST(SceneWrite, RoundTripOfDefaultsIsBitIdentical) {
@@ -659,11 +1233,78 @@ TEST(SceneWrite, NumbersUseTheShortestRoundTripForm) {
   EXPECT_EQ(formatNumber(1e-6), "1e-06");
 }
 
-TEST(SceneWrite, EveryKeyIsWrittenInItsSectionWithItsUnit) {
-  const std::string text = writeSceneToml(parsedSpec());
+TEST(SceneWrite, RoundTripOfThreeCellsAStenosisAndAnInletBandIsBitIdentical) {
+  SceneSpec s = parseSceneString(kCapillary, "test.toml").spec.value();
+  s.cells.push_back(CellSpec{});
+  s.cells[2].center = Vec2(13e-6 + 1e-22, 1.0 / 3.0 * 1e-5);
+  s.cells[2].orientation = -37.3;
+  s.cells[2].radius = 0.1 + 0.2;
+  s.cells[2].area_ratio = 0.7000000000000001;
+  s.cells[2].k_b = 5e-10 * 0.01;
+  s.cells[2].k_l = 5e-8 * 3;
+  s.cells[2].k_s = 1e-5 / 3;
+  s.cells[0].k_b = 2.5e-8;
+  s.stenosis_throat = 5.6e-6;
+  s.stenosis_length = 1e-5;
+  s.stenosis_center = 3e-5;
+  s.repulsion_strength = 0.05 * 0.05;
+  s.membrane.viscosity = 6e-3;
+  const SceneSpec back = roundTrip(s);
+  expectSameSpec(back, s);
+  EXPECT_EQ(back.drive_mode, DriveMode::InletBand);
+}
+
+TEST(SceneWrite, OneBlockPerCellWithEveryKey) {
+  SceneSpec s = parseSceneString(kCapillary, "test.toml").spec.value();
+  s.cells.push_back(s.cells[1]);
+  const std::string text = writeSceneToml(s);
+  std::size_t blocks = 0;
+  for (std::size_t at = text.find("\n[[cells]]"); at != std::string::npos;
+       at = text.find("\n[[cells]]", at + 1))
+    ++blocks;
+  EXPECT_EQ(blocks, 3u) << text;
+  EXPECT_NE(text.find("[[cells]]  # cells[2]\n"), std::string::npos) << text;
+  const std::size_t last = text.find("[[cells]]  # cells[2]");
+  for (const ParamInfo& p : sceneParams())
+    if (!p.array().empty())
+      EXPECT_NE(text.find(std::string("\n") + p.name() + " = ", last), std::string::npos) << p.key;
+}
+
+TEST(SceneWrite, KeysWithoutMeaningAreLeftOutOnlyAtTheirDefault) {
+  // A uniform drive has no pressure drop or band; an inlet band has no body force; no throat, no
+  // stenosis length or centre.
+  const std::string uniform = writeSceneToml(parsedSpec());
+  for (const char* absent : {"\npressure_drop = ", "\nband_width = ", "\ncenter = "})
+    EXPECT_EQ(uniform.find(absent), std::string::npos) << absent << "\n" << uniform;
+  const std::size_t stenosis = uniform.find("[stenosis]\n");
+  ASSERT_NE(stenosis, std::string::npos) << uniform;
+  const std::string section = uniform.substr(stenosis, uniform.find("\n\n", stenosis) - stenosis);
+  EXPECT_NE(section.find("\nthroat = 0.0"), std::string::npos) << section;
+  EXPECT_EQ(section.find("\nlength = "), std::string::npos) << section;
+  EXPECT_NE(uniform.find("\nbody_force = "), std::string::npos);
+  const std::string band = writeSceneToml(parseSceneString(kCapillary, "t").spec.value());
+  EXPECT_EQ(band.find("\nbody_force = "), std::string::npos) << band;
+  EXPECT_NE(band.find("\npressure_drop = 512.5"), std::string::npos) << band;
+
+  // A value that does not apply is still written when it is not the default, so that even a spec
+  // the checks reject reads back the same.
+  SceneSpec odd = parsedSpec();
+  odd.pressure_drop = 100.0;
+  odd.stenosis_center = 1e-4;
+  EXPECT_NE(writeSceneToml(odd).find("\npressure_drop = 100.0"), std::string::npos);
+  expectSameSpec(roundTrip(odd), odd);
+}
+
+TEST(SceneWrite, EveryApplicableKeyIsWrittenInItsSectionWithItsUnit) {
+  SceneSpec s = parseSceneString(kCapillary, "test.toml").spec.value();
+  s.stenosis_throat = 5.6e-6;  // so that every stenosis key applies
+  const std::string text = writeSceneToml(s);
   for (const ParamInfo& p : sceneParams()) {
+    if (!paramApplies(p, s)) continue;
     // Strings are built with std::string on the left: GCC 12 misreports "literal" + string.
-    const std::size_t header = text.find(std::string("\n[") + p.section() + "]\n");
+    const std::string heading = p.array().empty() ? std::string("\n[") + p.section() + "]\n"
+                                                  : std::string("\n[[") + p.array() + "]]";
+    const std::size_t header = text.find(heading);
     ASSERT_NE(header, std::string::npos) << p.section();
     const std::size_t line = text.find(std::string("\n") + p.name() + " = ", header);
     ASSERT_NE(line, std::string::npos) << p.key;
