@@ -37,6 +37,21 @@ class StageTimer {
 
 }  // namespace
 
+std::vector<SceneError> unsupportedFeatures(const SceneSpec& s) {
+  std::vector<SceneError> out;
+  if (s.stenosis_throat > 0) {
+    SceneError e;
+    e.file = s.source_file;
+    e.key = "stenosis.throat";
+    if (auto it = s.positions.find(e.key); it != s.positions.end())
+      e.line = it->second.line, e.column = it->second.column;
+    e.reason = "stenosed walls are not built by this version of the solver yet (only straight "
+               "channels); use stenosis.throat = 0";
+    out.push_back(e);
+  }
+  return out;
+}
+
 std::string Failure::message() const {
   std::ostringstream o;
   o << reason << ": " << kindName(kind) << " particle " << index << " at (" << x.x() << ", "

@@ -15,6 +15,7 @@
 #include "solver/membrane.hpp"
 #include "solver/neighbor_list.hpp"
 #include "solver/particles.hpp"
+#include "solver/scene_error.hpp"
 #include "solver/scene_spec.hpp"
 
 namespace rbcflow {
@@ -87,6 +88,10 @@ struct SavedState {
   std::vector<Vec2> x, v;
   std::vector<double> rho, p;
 };
+
+// Scene features the format accepts but this Simulation cannot build yet; a scene that uses one
+// is rejected before anything runs (rbcflow check and run report these with the scene errors).
+std::vector<SceneError> unsupportedFeatures(const SceneSpec& s);
 
 class Simulation {
  public:
