@@ -672,11 +672,14 @@ bool Simulation::healthStage() {
       failure_ = describe(i, "moved more than h/2 in one step");
       return false;
     }
+    // Inside a wall: past the surface by more than half a spacing, i.e. beyond the first layer
+    // of wall particles (the surface itself is not a hard boundary in SPH).
     bool outside = false;
-    if (!box_.periodic[0]) outside |= x.x() < 0 || x.x() > spec_.length;
-    if (!box_.periodic[1]) outside |= x.y() < 0 || x.y() > spec_.height;
+    const double tol = 0.5 * spec_.dx;
+    if (!box_.periodic[0]) outside |= x.x() < -tol || x.x() > spec_.length + tol;
+    if (!box_.periodic[1]) outside |= x.y() < -tol || x.y() > spec_.height + tol;
     if (outside) {
-      failure_ = describe(i, "left the domain");
+      failure_ = describe(i, "entered a wall");
       return false;
     }
     // Plasma and cytoplasm only: a membrane node's number density counts both sides of the
@@ -836,7 +839,12 @@ std::size_t Simulation::leaks() const {
       const Vec2& ref = rings[c][0];
       if (insidePolygon(rings[c], ref + box_.separation(p_.x[i], ref))) in = static_cast<std::int32_t>(c);
     }
-    count += in != p_.cell[i];
+    const Vec2& x = p_.x[i];
+    const double tol = 0.5 * spec_.dx;
+    const bool in_wall =
+        (!box_.periodic[0] && (x.x() < -tol || x.x() > spec_.length + tol)) ||
+        (!box_.periodic[1] && (x.y() < -tol || x.y() > spec_.height + tol));
+    count += in != p_.cell[i] || in_wall;
   }
   return count;
 }

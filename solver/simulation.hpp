@@ -42,7 +42,7 @@ struct GlobalDiagnostics {
 
 // Why a run stopped on its own: which particle, where, when, and the largest force term on it.
 struct Failure {
-  std::string reason;        // "non-finite state", "left the domain", "density deviation"
+  std::string reason;        // "non-finite state", "entered a wall", "density deviation", ...
   Kind kind = Kind::Plasma;
   std::size_t index = 0;
   Vec2 x{0, 0};
@@ -112,8 +112,8 @@ class Simulation {
 
   GlobalDiagnostics diagnostics() const;
   std::vector<CellDiagnostics> cellDiagnostics() const;
-  // Fluid particles on the wrong side of a membrane: cytoplasm outside its cell, plasma inside
-  // a cell (the leak counter of the cells issue).
+  // Fluid particles on the wrong side of a membrane or wall: cytoplasm outside its cell, plasma
+  // inside a cell, fluid more than half a spacing inside a wall (the leak counter).
   std::size_t leaks() const;
   const std::vector<Cell>& cells() const { return cells_; }
   const std::optional<Failure>& failure() const { return failure_; }
