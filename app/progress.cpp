@@ -22,13 +22,17 @@ void Progress::update(double t, std::uint64_t step) {
   }
 }
 
-void Progress::finish(double t, std::uint64_t step) { print(t, step, true); }
+void Progress::finish(double t, std::uint64_t step) {
+  // A plain-line log may already end with this very step.
+  if (tty_ || step != last_step_) print(t, step, true);
+}
 
 void Progress::print(double t, std::uint64_t step, bool final) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = wall > 0 ? step / wall : 0;
   const double eta = t > 0 ? wall * (t_end_ - t) / t : 0;
+  last_step_ = step;
   std::fprintf(out_, "%st = %.6g / %.6g s  (%.1f %%)  step %llu  %.0f steps/s  ETA %.0f s%s",
                tty_ ? "\r\033[K" : "", t, t_end_, 100.0 * t / t_end_,
                static_cast<unsigned long long>(step), rate, final ? 0.0 : eta,
