@@ -48,4 +48,12 @@ struct ShapeOptions {
 };
 int shapeCommand(const ShapeOptions& o);
 
+struct SweepOptions {
+  std::string study;
+  std::string out;          // empty: out/<study file stem>; variation k goes to OUT/<name>
+  bool check_only = false;
+  int threads = 0;
+};
+int sweepCommand(const SweepOptions& o);
+
 }  // namespace rbcflow::app

@@ -1,4 +1,5 @@
-// rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape.
+// rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
+// sweep.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -50,6 +51,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.3, 1.0));
   c_shape->add_flag("--json", shape.json, "One JSON object, SI units");
 
+  SweepOptions sweep;
+  auto* c_sweep = cli.add_subcommand("sweep", "Check or run every variation of a study file");
+  c_sweep->add_option("study", sweep.study, "Study file (TOML, see assets/studies)")->required();
+  c_sweep->add_option("--out", sweep.out, "Output folder (default: out/<study name>)");
+  c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
+  c_sweep->add_option("--threads", sweep.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -64,6 +72,7 @@ int main(int argc, char** argv) {
     if (*c_bench) return benchCommand(bench);
     if (*c_keys) return keysCommand();
     if (*c_shape) return shapeCommand(shape);
+    if (*c_sweep) return sweepCommand(sweep);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

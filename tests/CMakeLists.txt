@@ -12,6 +12,7 @@ add_executable(rbcflow_tests
   test_readme.cpp
   test_scene.cpp
   test_simulation.cpp
+  test_study.cpp
 )
 target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE

@@ -1,0 +1,39 @@
+// Studies: one scene plus a list of named variations (scene-key overrides), so that a parameter
+// sweep of the paper is one small file instead of many copies of a scene (assets/studies/).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "solver/scene_error.hpp"
+
+namespace rbcflow {
+
+struct Variation {
+  std::string name;                    // also the output sub-folder
+  std::string scene;                   // scene file, resolved against the study's folder
+  std::vector<std::string> overrides;  // key.path=value, as for rbcflow run --set
+};
+
+struct Study {
+  std::string title;
+  std::vector<Variation> variations;
+};
+
+struct StudyResult {
+  Study study;
+  std::vector<SceneError> errors;
+  bool ok() const { return errors.empty(); }
+};
+
+// Reads a study file:
+//   title = "..."                         (optional)
+//   scene = "../scenes/x.toml"            (default scene of every variation)
+//   [[variation]]
+//   name = "kb_x50"                       (letters, digits, '_', '-', '.')
+//   scene = "..."                         (optional, overrides the default)
+//   set = ["cells[1].bending_stiffness=2.5e-8", ...]   (optional)
+// Errors name the file, line, column and key. Scene errors are not checked here.
+StudyResult parseStudyFile(const std::string& path);
+
+}  // namespace rbcflow

@@ -1,0 +1,75 @@
+// Study files: one scene plus variations; every shipped study checks clean.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "solver/scene_check.hpp"
+#include "solver/scene_parse.hpp"
+#include "solver/simulation.hpp"
+#include "solver/study.hpp"
+
+using namespace rbcflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path writeStudy(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("rbcflow_study_" + name + ".toml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+// Every variation of every study in assets/studies is a valid scene the solver can build.
+TEST(Study, ShippedStudiesHaveOnlyValidVariations) {
+  std::size_t studies = 0, variations = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(RBCFLOW_SOURCE_DIR) + "/assets/studies")) {
+    if (entry.path().extension() != ".toml") continue;
+    const StudyResult r = parseStudyFile(entry.path().string());
+    ASSERT_TRUE(r.ok()) << entry.path() << ": " << r.errors[0].format();
+    ++studies;
+    for (const Variation& v : r.study.variations) {
+      const ParseResult p = parseSceneFile(v.scene, v.overrides);
+      ASSERT_TRUE(p.ok()) << v.name << ": " << p.errors[0].format();
+      auto errors = checkScene(*p.spec);
+      auto unsupported = unsupportedFeatures(*p.spec);
+      errors.insert(errors.end(), unsupported.begin(), unsupported.end());
+      EXPECT_TRUE(errors.empty()) << v.name << ": " << errors[0].format();
+      ++variations;
+    }
+  }
+  EXPECT_GE(studies, 7u);
+  EXPECT_GE(variations, 30u);
+}
+
+TEST(Study, VariationsInheritTheSceneAndResolveItAgainstTheStudyFolder) {
+  const fs::path p = writeStudy("inherit", "scene = \"scenes/a.toml\"\n[[variation]]\nname = \"x\"\n"
+                                            "set = [\"time.end=1\"]\n[[variation]]\nname = \"y\"\n"
+                                            "scene = \"b.toml\"\n");
+  const StudyResult r = parseStudyFile(p.string());
+  ASSERT_TRUE(r.ok()) << r.errors[0].format();
+  ASSERT_EQ(r.study.variations.size(), 2u);
+  EXPECT_EQ(r.study.variations[0].scene, (p.parent_path() / "scenes/a.toml").string());
+  EXPECT_EQ(r.study.variations[0].overrides, std::vector<std::string>{"time.end=1"});
+  EXPECT_EQ(r.study.variations[1].scene, (p.parent_path() / "b.toml").string());
+}
+
+TEST(Study, ErrorsNameTheFileLineAndKey) {
+  const fs::path p = writeStudy("errors", "scene = \"a.toml\"\ncolour = 1\n[[variation]]\n"
+                                           "name = \"x\"\n[[variation]]\nname = \"x\"\n"
+                                           "set = [1]\n");
+  const StudyResult r = parseStudyFile(p.string());
+  ASSERT_EQ(r.errors.size(), 3u);
+  EXPECT_EQ(r.errors[0].format(), p.string() + ":2:1: colour: unknown key; a study has title, "
+                                               "scene and [[variation]] blocks");
+  EXPECT_EQ(r.errors[1].key, "variation[1].set");
+  EXPECT_EQ(r.errors[2].reason, "duplicate name 'x'");
+}
+
+TEST(Study, AStudyWithoutVariationsIsRejected) {
+  const StudyResult r = parseStudyFile(writeStudy("empty", "scene = \"a.toml\"\n").string());
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].reason, "a study needs at least one [[variation]] block");
+}
