@@ -22,7 +22,6 @@ class Progress {
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_;
   std::uint64_t last_step_ = 0;
-  double last_t_print_ = 0;
   int next_decile_ = 1;
 };
 

@@ -11,6 +11,13 @@ namespace rbcflow {
 
 namespace {
 
+// A complete file takes its final name only now.
+void renameIntoPlace(const std::string& part, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(part, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
+}
+
 void setStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value) {
   H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
   H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
@@ -172,9 +179,7 @@ void DiagnosticsFile::close(const std::string& status) {
   } catch (const H5::Exception& e) {
     throw std::runtime_error(m.part + ": cannot close (" + e.getDetailMsg() + ")");
   }
-  std::error_code ec;
-  std::filesystem::rename(m.part, m.path, ec);
-  if (ec) throw std::runtime_error(m.path + ": cannot rename from .part (" + ec.message() + ")");
+  renameIntoPlace(m.part, m.path);
 }
 
 void writeSavedState(const std::string& path, const Simulation& sim, const std::string& status) {
@@ -219,9 +224,7 @@ void writeSavedState(const std::string& path, const Simulation& sim, const std::
   } catch (const H5::Exception& e) {
     throw std::runtime_error(part + ": cannot write state (" + e.getDetailMsg() + ")");
   }
-  std::error_code ec;
-  std::filesystem::rename(part, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
+  renameIntoPlace(part, path);
 }
 
 }  // namespace rbcflow
