@@ -20,6 +20,12 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+# Rendering and VTK output (render/): Debian's VTK 9.1 is built for X only, so off-screen frames
+# come from an EGL context of our own (render/offscreen.cpp).
+find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingOpenGL2
+  RenderingCore ChartsCore ViewsContext2D RenderingContextOpenGL2 RenderingFreeType
+  InteractionStyle)
+find_package(OpenGL REQUIRED COMPONENTS EGL)
 
 add_compile_options(-Wall -Wextra)
 # sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.
@@ -29,6 +35,7 @@ if(RBCFLOW_NATIVE)
 endif()
 
 add_subdirectory(solver)
+add_subdirectory(render)
 add_subdirectory(app)
 add_subdirectory(bench)
 

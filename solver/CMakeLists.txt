@@ -10,6 +10,7 @@ add_library(rbcflow_solver
   scene_check.cpp
   scene_write.cpp
   simulation.cpp
+  snapshot.cpp
   study.cpp
   validation.cpp
   scene_reference.cpp

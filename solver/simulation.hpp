@@ -116,6 +116,8 @@ class Simulation {
   // inside a cell, fluid more than half a spacing inside a wall (the leak counter).
   std::size_t leaks() const;
   const std::vector<Cell>& cells() const { return cells_; }
+  // Membrane node positions of `c` made continuous across periodic boundaries (node 0 as it is).
+  std::vector<Vec2> unwrappedNodes(const Cell& c) const;
   const std::optional<Failure>& failure() const { return failure_; }
   const SavedState& lastGood() const { return last_good_; }
 
@@ -149,7 +151,6 @@ class Simulation {
   void membraneStage();
   void repulsionStage();
   void seedCells(std::vector<Vec2>& membrane_x, std::vector<std::int32_t>& membrane_cell);
-  std::vector<Vec2> unwrappedNodes(const Cell& c) const;
   bool healthStage();
   void saveGood();
   Failure describe(std::size_t i, const std::string& reason) const;

@@ -1,0 +1,98 @@
+// ParaView .vtp/.pvd series (see vtp_series.hpp).
+#include "render/vtp_series.hpp"
+
+#include <vtkPolyData.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "render/polydata.hpp"
+
+namespace rbcflow::render {
+
+namespace fs = std::filesystem;
+
+VtpSeries::VtpSeries(fs::path dir, std::vector<std::string> fields)
+    : dir_(std::move(dir)), index_(dir_ / "series.pvd"), fields_(std::move(fields)) {
+  std::error_code ec;
+  fs::create_directories(dir_ / "vtk", ec);
+  if (ec) throw std::runtime_error((dir_ / "vtk").string() + ": cannot create folder (" +
+                                   ec.message() + ")");
+}
+
+void VtpSeries::write(const FrameSnapshot& s) {
+  // One series holds one scene: a frame of another scene would make the index meaningless.
+  if (have_fingerprint_ && s.scene_fingerprint != fingerprint_)
+    throw std::runtime_error(index_.string() + ": frame at t = " + std::to_string(s.t) +
+                             " s is from a different scene ('" + s.scene_name + "')");
+  fingerprint_ = s.scene_fingerprint;
+  have_fingerprint_ = true;
+
+  // The frame under a temporary name, renamed when the writer reports success.
+  char name[64];
+  std::snprintf(name, sizeof name, "frame_%09llu.vtp", static_cast<unsigned long long>(s.step));
+  const fs::path file = dir_ / "vtk" / name;
+  const std::string part = file.string() + ".part";
+  auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  writer->SetInputData(toPolyData(s, fields_));
+  writer->SetFileName(part.c_str());
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();  // raw binary
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0) {
+    std::error_code ec;
+    fs::remove(part, ec);
+    throw std::runtime_error(file.string() + ": cannot write frame (disk full or not writable?)");
+  }
+  std::error_code ec;
+  fs::rename(part, file, ec);
+  if (ec) throw std::runtime_error(file.string() + ": cannot rename (" + ec.message() + ")");
+
+  // The index lists this frame only once it is complete.
+  entries_.push_back({s.t, "vtk/" + std::string(name)});
+  writeIndex();
+}
+
+void VtpSeries::writeIndex() const {
+  const std::string part = index_.string() + ".part";
+  {
+    std::ofstream f(part);
+    f << "<?xml version=\"1.0\"?>\n"
+         "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+         "  <Collection>\n";
+    char line[256];
+    for (const Entry& e : entries_) {
+      std::snprintf(line, sizeof line, "    <DataSet timestep=\"%.17g\" part=\"0\" file=\"%s\"/>\n",
+                    e.t, e.file.c_str());
+      f << line;
+    }
+    f << "  </Collection>\n</VTKFile>\n";
+    f.flush();
+    if (!f) throw std::runtime_error(index_.string() + ": cannot write index (disk full?)");
+  }
+  std::error_code ec;
+  fs::rename(part, index_, ec);
+  if (ec) throw std::runtime_error(index_.string() + ": cannot rename (" + ec.message() + ")");
+}
+
+std::size_t VtpSeries::resumeBefore(double t) {
+  std::ifstream f(index_);
+  entries_.clear();
+  if (!f) return 0;
+  // Only the lines this class writes: <DataSet timestep="..." part="0" file="..."/>.
+  const std::regex entry(R"re(<DataSet timestep="([^"]+)" part="0" file="([^"]+)"/>)re");
+  std::string line;
+  while (std::getline(f, line)) {
+    std::smatch m;
+    if (!std::regex_search(line, m, entry)) continue;
+    const double te = std::stod(m[1].str());
+    if (te < t) entries_.push_back({te, m[2].str()});
+  }
+  return entries_.size();
+}
+
+}  // namespace rbcflow::render

@@ -1,0 +1,92 @@
+// FrameSnapshot construction and the particle field table.
+#include "solver/snapshot.hpp"
+
+#include <stdexcept>
+
+namespace rbcflow {
+
+const std::vector<FieldInfo>& particleFields() {
+  static const std::vector<FieldInfo> table = {
+      {"kind", "-", 1, "0 plasma, 1 cytoplasm, 2 membrane, 3 wall"},
+      {"cell", "-", 1, "cell of a membrane node or cytoplasm particle, -1 otherwise"},
+      {"velocity", "m/s", 2, "particle velocity"},
+      {"speed", "m/s", 1, "magnitude of the velocity"},
+      {"pressure", "Pa", 1, "pressure from the equation of state"},
+      {"density", "kg/m^3", 1, "SPH density"},
+      {"density_deviation", "-", 1, "rho / rho0 - 1"},
+  };
+  return table;
+}
+
+const FieldInfo* findParticleField(std::string_view name) {
+  for (const FieldInfo& f : particleFields())
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::vector<double> fieldValues(const FrameSnapshot& s, std::string_view name) {
+  const std::size_t n = s.size();
+  std::vector<double> out;
+  out.reserve(name == "velocity" ? 2 * n : n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (name == "kind") out.push_back(double(static_cast<int>(s.kind[i])));
+    else if (name == "cell") out.push_back(double(s.cell[i]));
+    else if (name == "velocity") { out.push_back(s.v[i].x()); out.push_back(s.v[i].y()); }
+    else if (name == "speed") out.push_back(s.v[i].norm());
+    else if (name == "pressure") out.push_back(s.p[i]);
+    else if (name == "density") out.push_back(s.rho[i]);
+    else if (name == "density_deviation") out.push_back(s.rho[i] / s.rho0[i] - 1.0);
+    else throw std::invalid_argument("unknown particle field '" + std::string(name) + "'");
+  }
+  return out;
+}
+
+std::uint64_t sceneFingerprint(std::string_view resolved_scene) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
+  for (unsigned char c : resolved_scene) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV-1a prime
+  }
+  return h;
+}
+
+FrameSnapshot takeSnapshot(const Simulation& sim, std::uint64_t fingerprint) {
+  const SceneSpec& spec = sim.spec();
+  const Particles& p = sim.particles();
+  FrameSnapshot s;
+  s.scene_name = spec.name;
+  s.scene_fingerprint = fingerprint;
+  s.step = sim.stepCount();
+  s.t = sim.time();
+  s.length = spec.length;
+  s.height = spec.height;
+  s.dx = spec.dx;
+  s.x = p.x;
+  s.v = p.v;
+  s.rho = p.rho;
+  s.rho0 = p.rho0;
+  s.p = p.p;
+  s.kind = p.kind;
+  s.cell = p.cell;
+
+  // Membranes: contiguous rings with their node velocities.
+  for (const Cell& c : sim.cells()) {
+    FrameSnapshot::Membrane m;
+    m.x = sim.unwrappedNodes(c);
+    m.v.assign(p.v.begin() + c.first, p.v.begin() + c.first + c.count);
+    s.membranes.push_back(std::move(m));
+  }
+
+  // Walls: the surfaces on the domain edges that are walls (straight channels only).
+  const double L = spec.length, H = spec.height;
+  if (spec.bottom.type == SideType::Wall) s.walls.push_back({Vec2(0, 0), Vec2(L, 0)});
+  if (spec.top.type == SideType::Wall) s.walls.push_back({Vec2(0, H), Vec2(L, H)});
+  if (spec.left.type == SideType::Wall) s.walls.push_back({Vec2(0, 0), Vec2(0, H)});
+  if (spec.right.type == SideType::Wall) s.walls.push_back({Vec2(L, 0), Vec2(L, H)});
+
+  s.global = sim.diagnostics();
+  s.cells = sim.cellDiagnostics();
+  return s;
+}
+
+}  // namespace rbcflow
