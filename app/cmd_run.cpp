@@ -10,7 +10,8 @@
 
 #include "app/commands.hpp"
 #include "app/progress.hpp"
-#include "solver/h5_output.hpp"
+#include "app/run_output.hpp"
+#include "solver/checkpoint.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
 #include "solver/scene_reference.hpp"
@@ -24,10 +25,8 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 extern "C" void onSigint(int) { g_interrupted.store(true); }
 
-// Parse and check a scene, printing every error; empty optional on bad input.
-std::optional<SceneSpec> loadScene(const std::string& path,
-                                   const std::vector<std::string>& overrides) {
-  ParseResult r = parseSceneFile(path, overrides);
+// Check a parsed scene, printing every error; empty optional on bad input.
+std::optional<SceneSpec> checked(ParseResult r, const std::string& source) {
   std::vector<SceneError> errors = r.errors;
   if (r.spec) {
     auto more = checkScene(*r.spec);
@@ -38,10 +37,15 @@ std::optional<SceneSpec> loadScene(const std::string& path,
   for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
   if (!errors.empty()) {
     std::fprintf(stderr, "rbcflow: %zu error%s in %s\n", errors.size(),
-                 errors.size() == 1 ? "" : "s", path.c_str());
+                 errors.size() == 1 ? "" : "s", source.c_str());
     return std::nullopt;
   }
   return r.spec;
+}
+
+std::optional<SceneSpec> loadScene(const std::string& path,
+                                   const std::vector<std::string>& overrides) {
+  return checked(parseSceneFile(path, overrides), path);
 }
 
 void writeText(const std::filesystem::path& path, const std::string& text) {
@@ -86,17 +90,46 @@ int keysCommand() {
   return kExitOk;
 }
 
+// The index of the first output row after time t: rows are at k * interval, k = 0, 1, ...
+std::uint64_t nextRow(double t, double interval) {
+  std::uint64_t k = 1;
+  while (double(k) * interval <= t) ++k;
+  return k;
+}
+
 int runCommand(const RunOptions& o) {
   // Ctrl-C from here on stops between steps; before the first step it stops after set-up.
   g_interrupted = false;
   auto previous = std::signal(SIGINT, onSigint);
-  auto spec = loadScene(o.scene, o.overrides);
+  struct RestoreSignal {
+    void (*handler)(int);
+    ~RestoreSignal() { std::signal(SIGINT, handler); }
+  } restore_signal{previous};
+
+  // The scene: from its file, or the one stored in the checkpoint being restarted.
+  std::optional<Checkpoint> ckpt;
+  std::optional<SceneSpec> spec;
+  if (!o.restart.empty()) {
+    try {
+      ckpt = readCheckpoint(o.restart);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rbcflow: %s\n", e.what());
+      return kExitBadInput;
+    }
+    spec = checked(parseSceneString(ckpt->scene, o.restart + " [scene]", o.overrides), o.restart);
+  } else {
+    spec = loadScene(o.scene, o.overrides);
+  }
   if (!spec) return kExitBadInput;
+  if (o.frames || o.movie) spec->render_frames = true;
+  if (o.movie) spec->render_movie = true;
   if (o.threads > 0) omp_set_num_threads(o.threads);
 
-  // Output folder and the resolved scene, written before the first step.
+  // Output folder (a restart continues the checkpoint's folder) and the resolved scene.
   namespace fs = std::filesystem;
-  const fs::path out = o.out.empty() ? fs::path("out") / fs::path(o.scene).stem() : fs::path(o.out);
+  const fs::path out = !o.out.empty()      ? fs::path(o.out)
+                       : !o.restart.empty() ? fs::absolute(o.restart).parent_path()
+                                            : fs::path("out") / fs::path(o.scene).stem();
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) {
@@ -104,63 +137,82 @@ int runCommand(const RunOptions& o) {
     return kExitFailure;
   }
   // A state file from an earlier failed run in this folder would look like this run's.
-  fs::remove(out / "last_good.h5", ec);
+  if (o.restart.empty() || !fs::equivalent(o.restart, out / "last_good.h5", ec))
+    fs::remove(out / "last_good.h5", ec);
   const std::string resolved = writeSceneToml(*spec);
   writeText(out / "scene.resolved.toml", resolved);
-  DiagnosticsFile diag((out / "diagnostics.h5").string(), resolved);
 
   Simulation sim(*spec);
-  std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s\n",
-               o.scene.c_str(), sim.particles().n_fluid,
-               sim.particles().size() - sim.particles().n_fluid, sim.derived().h, sim.derived().c0);
-  // One diagnostics row per step at most (a failure on an output step must not repeat it).
+  std::optional<RunOutput::Resume> resume;
+  if (ckpt) {
+    try {
+      restoreCheckpoint(sim, *ckpt, o.restart);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rbcflow: %s\n", e.what());
+      return kExitBadInput;
+    }
+    resume = RunOutput::Resume{sim.stepCount(), sim.time()};
+  }
+  RunOutput output(out, *spec, resolved, resume);
+  const std::uint64_t fingerprint = sceneFingerprint(resolved);
+  std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
+               ckpt ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,
+               sim.particles().size() - sim.particles().n_fluid, sim.derived().h, sim.derived().c0,
+               ckpt ? (", restarted at t = " + std::to_string(sim.time()) + " s").c_str() : "");
+
+  // Row k of the diagnostics is at t = k * interval; every frame_every-th row is also a frame.
+  const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
   std::uint64_t last_row = ~std::uint64_t{0};
-  auto appendRow = [&] {
-    if (sim.stepCount() == last_row) return;
-    diag.append(sim.diagnostics(), sim.cellDiagnostics());
+  auto emit = [&](std::uint64_t k) {
+    if (sim.stepCount() == last_row) return;  // a failure on an output step must not repeat it
     last_row = sim.stepCount();
+    if (k % std::uint64_t(spec->frame_every) == 0) output.frame(takeSnapshot(sim, fingerprint));
+    else output.row(sim.diagnostics(), sim.cellDiagnostics());
   };
-  appendRow();
+  // Row 0 at t = 0; a restart at an output time writes that row again from the restored state.
+  std::uint64_t k = nextRow(sim.time(), interval);
+  if (!ckpt || sim.time() == double(k - 1) * interval) emit(k - 1);
 
   // Step to each output time; Ctrl-C stops between steps with every file closed and valid.
-  Progress progress(spec->end_time);
-  const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
-  std::uint64_t k = 1;
+  Progress progress(spec->end_time, sim.time(), sim.stepCount());
+  const std::uint64_t every = std::uint64_t(spec->checkpoint_interval);
   bool ok = true;
   while (sim.time() < spec->end_time && ok && !g_interrupted) {
-    const double t_out = std::min(spec->end_time, k * interval);
+    const double t_out = std::min(spec->end_time, double(k) * interval);
     while (sim.time() < t_out && !g_interrupted) {
       if (!(ok = sim.stepToward(t_out))) break;
+      if (every > 0 && sim.stepCount() % every == 0)
+        output.checkpoint(makeCheckpoint(sim, resolved, "periodic"));
       progress.update(sim.time(), sim.stepCount());
     }
-    if (sim.time() >= t_out) {
-      appendRow();
-      ++k;
-    }
+    if (sim.time() >= t_out) emit(k++);
   }
-  std::signal(SIGINT, previous);
   progress.finish(sim.time(), sim.stepCount());
 
-  // Report how the run ended.
+  // Report how the run ended; the last state is a checkpoint in every case.
   if (!ok) {
     const Failure& f = *sim.failure();
-    appendRow();
-    diag.close("diverged: " + f.message());
-    writeSavedState((out / "last_good.h5").string(), sim, "last good state before: " + f.message());
+    emit(k);
+    output.checkpoint({resolved, "diverged: " + f.message(), sim.lastGood(), sim.particles().kind},
+                      "last_good.h5");
+    output.close("diverged: " + f.message());
     std::fprintf(stderr, "rbcflow: numerical failure: %s\n  last good state (step %llu, t = %g s) "
-                 "saved in %s\n", f.message().c_str(),
+                 "saved in %s (rbcflow run --restart continues from it)\n", f.message().c_str(),
                  static_cast<unsigned long long>(sim.lastGood().step), sim.lastGood().t,
                  (out / "last_good.h5").c_str());
     return kExitNumerical;
   }
   if (g_interrupted) {
-    appendRow();
-    diag.close("interrupted at t = " + std::to_string(sim.time()) + " s");
-    std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid\n", sim.time(),
-                 (out / "diagnostics.h5").c_str());
+    emit(k);
+    output.checkpoint(makeCheckpoint(sim, resolved, "interrupted"));
+    output.close("interrupted at t = " + std::to_string(sim.time()) + " s");
+    std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid; "
+                 "rbcflow run --restart %s continues\n", sim.time(),
+                 (out / "diagnostics.h5").c_str(), (out / "checkpoint.h5").c_str());
     return kExitInterrupted;
   }
-  diag.close("complete");
+  output.checkpoint(makeCheckpoint(sim, resolved, "final"));
+  output.close("complete");
   const GlobalDiagnostics g = sim.diagnostics();
   printCellSummary(sim);
   std::fprintf(stderr, "rbcflow: done, t = %g s in %llu steps; flow rate %g m^2/s, max |rho/rho0-1| "

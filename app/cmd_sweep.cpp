@@ -31,7 +31,12 @@ int sweepCommand(const SweepOptions& o) {
   int worst = kExitOk;
   for (const Variation& v : r.study.variations) {
     std::fprintf(stderr, "rbcflow sweep: %s\n", v.name.c_str());
-    const int code = runCommand({v.scene, (out / v.name).string(), v.overrides, o.threads});
+    RunOptions run;
+    run.scene = v.scene;
+    run.out = (out / v.name).string();
+    run.overrides = v.overrides;
+    run.threads = o.threads;
+    const int code = runCommand(run);
     if (code == kExitInterrupted) return code;
     if (code != kExitOk) worst = code;
   }

@@ -16,8 +16,11 @@ constexpr int kExitNumerical = 3;    // the run diverged (health watchdog)
 constexpr int kExitInterrupted = 130;  // Ctrl-C: stopped cleanly, files closed
 
 struct RunOptions {
-  std::string scene;
-  std::string out;  // empty: out/<scene file stem>
+  std::string scene;    // empty with `restart`
+  std::string restart;  // checkpoint to continue from (its scene is used)
+  std::string out;      // empty: out/<scene file stem>, or the checkpoint's folder
+  bool frames = false;  // render PNG frames (render.frames)
+  bool movie = false;   // and encode movie.mp4 (render.movie)
   std::vector<std::string> overrides;
   int threads = 0;  // 0: OpenMP default
 };

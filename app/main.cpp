@@ -12,7 +12,12 @@ int main(int argc, char** argv) {
 
   RunOptions run;
   auto* c_run = cli.add_subcommand("run", "Run a scene; writes scene.resolved.toml and diagnostics.h5");
-  c_run->add_option("scene", run.scene, "Scene file (TOML)")->required();
+  auto* run_scene = c_run->add_option("scene", run.scene, "Scene file (TOML)");
+  auto* run_restart = c_run->add_option(
+      "--restart", run.restart, "Continue from a checkpoint (checkpoint.h5 or last_good.h5)");
+  run_scene->excludes(run_restart);
+  c_run->add_flag("--frames", run.frames, "Render PNG frames into OUT/frames (render.frames)");
+  c_run->add_flag("--movie", run.movie, "Render frames and encode OUT/movie.mp4 (render.movie)");
   c_run->add_option("--out", run.out, "Output folder (default: out/<scene name>)");
   c_run->add_option("--set", run.overrides, "Override a scene key: key.path=value (repeatable)");
   c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")
@@ -60,6 +65,8 @@ int main(int argc, char** argv) {
 
   try {
     cli.parse(argc, argv);
+    if (*c_run && run.scene.empty() && run.restart.empty())
+      throw CLI::RequiredError("run needs a scene file or --restart CHECKPOINT");
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;

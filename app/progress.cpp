@@ -4,8 +4,9 @@
 
 namespace rbcflow::app {
 
-Progress::Progress(double t_end, std::FILE* out)
-    : t_end_(t_end), out_(out), tty_(isatty(fileno(out)) != 0) {
+Progress::Progress(double t_end, double t0, std::uint64_t step0, std::FILE* out)
+    : t_end_(t_end), t0_(t0), step0_(step0), out_(out), tty_(isatty(fileno(out)) != 0) {
+  while (next_decile_ < 10 && t0 >= next_decile_ * 0.1 * t_end_) ++next_decile_;
   start_ = last_ = std::chrono::steady_clock::now();
 }
 
@@ -30,8 +31,8 @@ void Progress::finish(double t, std::uint64_t step) {
 void Progress::print(double t, std::uint64_t step, bool final) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  const double rate = wall > 0 ? step / wall : 0;
-  const double eta = t > 0 ? wall * (t_end_ - t) / t : 0;
+  const double rate = wall > 0 ? double(step - step0_) / wall : 0;
+  const double eta = t > t0_ ? wall * (t_end_ - t) / (t - t0_) : 0;
   last_step_ = step;
   std::fprintf(out_, "%st = %.6g / %.6g s  (%.1f %%)  step %llu  %.0f steps/s  ETA %.0f s%s",
                tty_ ? "\r\033[K" : "", t, t_end_, 100.0 * t / t_end_,

@@ -9,7 +9,8 @@ namespace rbcflow::app {
 
 class Progress {
  public:
-  explicit Progress(double t_end, std::FILE* out = stderr);
+  // A run from (t0, step0), e.g. a restart, to t_end: rates and ETA count from there.
+  Progress(double t_end, double t0, std::uint64_t step0, std::FILE* out = stderr);
   // Called after every step; prints at most a few times per second (every 10 % when not a tty).
   void update(double t, std::uint64_t step);
   // Ends the live line.
@@ -17,7 +18,8 @@ class Progress {
 
  private:
   void print(double t, std::uint64_t step, bool final);
-  double t_end_;
+  double t_end_, t0_;
+  std::uint64_t step0_;
   std::FILE* out_;
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_;

@@ -1,8 +1,10 @@
 # The solver library: physics, scene model, diagnostics, HDF5 I/O. No VTK, OpenGL or ImGui here.
 add_library(rbcflow_solver
   analytic.cpp
+  checkpoint.cpp
   derived.cpp
   h5_output.cpp
+  h5_fields.cpp
   membrane.cpp
   neighbor_list.cpp
   scene_params.cpp

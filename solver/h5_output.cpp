@@ -95,11 +95,8 @@ const CellSeries kCellSeries[] = {
 
 }  // namespace
 
-DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene)
-    : impl_(std::make_unique<Impl>()) {
-  auto& m = *impl_;
-  m.path = path;
-  m.part = path + ".part";
+// A new file with empty series.
+void createDiagnostics(DiagnosticsFile::Impl& m, const std::string& resolved_scene) {
   try {
     H5::Exception::dontPrint();
     m.file = H5::H5File(m.part, H5F_ACC_TRUNC);
@@ -121,6 +118,77 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
                          "fluid particles on the wrong side of a membrane");
   } catch (const H5::Exception& e) {
     throw std::runtime_error(m.part + ": cannot create HDF5 file (" + e.getDetailMsg() + ")");
+  }
+}
+
+DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->part = path + ".part";
+  createDiagnostics(*impl_, resolved_scene);
+}
+
+DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene,
+                                 std::uint64_t first_new_step)
+    : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.path = path;
+  m.part = path + ".part";
+  if (!std::filesystem::exists(path)) {
+    createDiagnostics(m, resolved_scene);
+    return;
+  }
+  // Start again from a copy of the old file without the rows from first_new_step on.
+  H5::Exception::dontPrint();
+  std::error_code ec;
+  std::filesystem::copy_file(path, m.part, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error(m.part + ": cannot copy " + path + " (" + ec.message() + ")");
+  try {
+    m.file = H5::H5File(m.part, H5F_ACC_RDWR);
+    m.file.removeAttr("scene");
+    setStringAttr(m.file, "scene", resolved_scene);
+    m.file.removeAttr("status");
+    setStringAttr(m.file, "status", "running");
+    m.global = m.file.openGroup("/global");
+    auto open = [&](H5::Group& g, const char* name, const H5::PredType& type) {
+      return Series{g.openDataSet(name), type};
+    };
+    const auto D = H5::PredType::NATIVE_DOUBLE;
+    m.step = open(m.global, "step", H5::PredType::NATIVE_UINT64);
+    m.t = open(m.global, "t", D);
+    m.dt = open(m.global, "dt", D);
+    m.binding = open(m.global, "binding_limit", H5::PredType::NATIVE_INT);
+    m.ke = open(m.global, "kinetic_energy", D);
+    m.rho_dev = open(m.global, "max_density_deviation", D);
+    m.flow = open(m.global, "flow_rate", D);
+    m.vmax = open(m.global, "max_speed", D);
+    m.leaks = open(m.global, "leaks", H5::PredType::NATIVE_UINT64);
+    // Rows to keep: those before first_new_step.
+    const hsize_t rows = m.step.ds.getSpace().getSimpleExtentNpoints();
+    std::vector<std::uint64_t> steps(rows);
+    if (rows > 0) m.step.ds.read(steps.data(), H5::PredType::NATIVE_UINT64);
+    hsize_t keep = 0;
+    while (keep < rows && steps[keep] < first_new_step) ++keep;
+    hsize_t size[1] = {keep};
+    for (Series* s : {&m.step, &m.t, &m.dt, &m.binding, &m.ke, &m.rho_dev, &m.flow, &m.vmax, &m.leaks})
+      s->ds.extend(size);
+    if (m.file.nameExists("/cells")) {
+      H5::Group root = m.file.openGroup("/cells");
+      for (hsize_t c = 0; c < root.getNumObjs(); ++c) {
+        H5::Group grp = root.openGroup("cell_" + std::to_string(c));
+        std::vector<Series> series;
+        for (const CellSeries& cs : kCellSeries) {
+          series.push_back(open(grp, cs.name, D));
+          series.back().ds.extend(size);
+        }
+        m.cells.push_back(std::move(series));
+      }
+    }
+    m.rows = keep;
+    m.file.flush(H5F_SCOPE_GLOBAL);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(path + ": cannot continue this diagnostics file (" +
+                             e.getDetailMsg() + ")");
   }
 }
 
@@ -180,51 +248,6 @@ void DiagnosticsFile::close(const std::string& status) {
     throw std::runtime_error(m.part + ": cannot close (" + e.getDetailMsg() + ")");
   }
   renameIntoPlace(m.part, m.path);
-}
-
-void writeSavedState(const std::string& path, const Simulation& sim, const std::string& status) {
-  const std::string part = path + ".part";
-  const SavedState& s = sim.lastGood();
-  const Particles& p = sim.particles();
-  const hsize_t n = s.x.size();
-  try {
-    H5::Exception::dontPrint();
-    H5::H5File f(part, H5F_ACC_TRUNC);
-    setStringAttr(f, "status", status);
-    const double t = s.t;
-    const std::uint64_t step = s.step;
-    H5::Attribute at = f.createAttribute("t", H5::PredType::NATIVE_DOUBLE, H5::DataSpace());
-    at.write(H5::PredType::NATIVE_DOUBLE, &t);
-    H5::Attribute as = f.createAttribute("step", H5::PredType::NATIVE_UINT64, H5::DataSpace());
-    as.write(H5::PredType::NATIVE_UINT64, &step);
-    // Vec2 arrays are (n, 2) datasets of doubles.
-    auto vec2 = [&](const char* name, const std::vector<Vec2>& v, const char* unit) {
-      hsize_t dims[2] = {n, 2};
-      H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
-      d.write(v.data()->data(), H5::PredType::NATIVE_DOUBLE);
-      setStringAttr(d, "unit", unit);
-    };
-    auto scalar = [&](const char* name, const std::vector<double>& v, const char* unit) {
-      hsize_t dims[1] = {n};
-      H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims));
-      d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
-      setStringAttr(d, "unit", unit);
-    };
-    vec2("position", s.x, "m");
-    vec2("velocity", s.v, "m/s");
-    scalar("density", s.rho, "kg/m^3");
-    scalar("pressure", s.p, "Pa");
-    std::vector<std::uint8_t> kind(n);
-    for (hsize_t i = 0; i < n; ++i) kind[i] = static_cast<std::uint8_t>(p.kind[i]);
-    hsize_t dims[1] = {n};
-    H5::DataSet d = f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
-    d.write(kind.data(), H5::PredType::NATIVE_UINT8);
-    setStringAttr(d, "description", "0 plasma, 1 cytoplasm, 2 membrane, 3 wall");
-    f.close();
-  } catch (const H5::Exception& e) {
-    throw std::runtime_error(part + ": cannot write state (" + e.getDetailMsg() + ")");
-  }
-  renameIntoPlace(part, path);
 }
 
 }  // namespace rbcflow

@@ -39,6 +39,8 @@ class NeighborList {
   }
   const std::vector<std::uint32_t>& blockPairs() const { return block_pairs_; }
 
+  // Positions at the last build: building again from them gives the same lists (a restart).
+  const std::vector<Vec2>& builtAt() const { return x_at_build_; }
   std::size_t builds() const { return builds_; }
   std::size_t memoryBytes() const;
   std::size_t pairs() const { return nbr_.size(); }

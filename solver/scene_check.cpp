@@ -14,6 +14,7 @@
 #include "solver/derived.hpp"
 #include "solver/membrane.hpp"
 #include "solver/scene_params.hpp"
+#include "solver/snapshot.hpp"
 
 namespace rbcflow {
 
@@ -478,6 +479,26 @@ void checkCells(Report& r, const SceneSpec& s) {
 }  // namespace
 
 // Ranges first; the semantic checks assume values inside them.
+// Output fields and the colouring field must be in the particle field table.
+void checkOutput(Report& r, const SceneSpec& s) {
+  auto known = [] {
+    std::string list;
+    for (const FieldInfo& f : particleFields()) list += (list.empty() ? "" : ", ") + std::string(f.name);
+    return list;
+  };
+  for (const std::string& name : splitFieldList(s.fields))
+    if (!findParticleField(name))
+      r.add("output.fields", "unknown field '" + name + "' (known: " + known() + ")");
+  if (!s.render_color_by.empty()) {
+    const FieldInfo* f = findParticleField(s.render_color_by);
+    if (!f || f->components != 1)
+      r.add("render.color_by", "'" + s.render_color_by + "' is not a scalar particle field (known: " +
+                                   known() + "; 'speed' for the velocity's magnitude)");
+  }
+  if (s.render_movie && !s.render_frames)
+    r.add("render.movie", "a movie needs the PNG frames: set render.frames = true too");
+}
+
 std::vector<SceneError> checkScene(const SceneSpec& s) {
   Report r(s);
   for (const ParamInfo& p : sceneParams())
@@ -495,6 +516,7 @@ std::vector<SceneError> checkScene(const SceneSpec& s) {
   // Keys without meaning here, and the drive.
   checkInapplicable(r, s);
   checkDrive(r, s);
+  checkOutput(r, s);
 
   // Geometry and resolution, then the stenosis and the cells placed in it.
   const Derived d = derive(s);

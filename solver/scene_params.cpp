@@ -400,6 +400,64 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("0.0")
                   .doc("simulated time between diagnostics rows; 0 = at the end only")
                   .field([](auto& s) -> auto& { return s.output_interval; }));
+  t.push_back(Entry("output.frame_every", ParamType::Int, "rows")
+                  .range(atLeast(1))
+                  .byDefault("1")
+                  .doc("a frame (.vtp, fields.h5, PNG) every k-th diagnostics row")
+                  .field([](auto& s) -> auto& { return s.frame_every; }));
+  t.push_back(Entry("output.vtk", ParamType::Bool, "-")
+                  .byDefault("true")
+                  .doc("write frames as a .vtp series with a series.pvd index for ParaView")
+                  .field([](auto& s) -> auto& { return s.vtk; }));
+  t.push_back(Entry("output.fields", ParamType::String, "-")
+                  .byDefault("\"velocity,pressure,density\"")
+                  .doc("particle fields in frames besides kind and cell, comma-separated: "
+                       "velocity, speed, pressure, density, density_deviation")
+                  .field([](auto& s) -> auto& { return s.fields; }));
+  t.push_back(Entry("output.h5_fields", ParamType::Bool, "-")
+                  .byDefault("false")
+                  .doc("also write each frame's particle fields to fields.h5")
+                  .field([](auto& s) -> auto& { return s.h5_fields; }));
+  t.push_back(Entry("output.checkpoint_interval", ParamType::Int, "steps")
+                  .range(atLeast(0))
+                  .byDefault("0")
+                  .doc("steps between checkpoints (checkpoint.h5); 0 = only at the end, on "
+                       "Ctrl-C and on failure")
+                  .field([](auto& s) -> auto& { return s.checkpoint_interval; }));
+  t.push_back(Entry("output.plots", ParamType::Bool, "-")
+                  .byDefault("true")
+                  .doc("plot the per-cell diagnostics into plots/ at the end (scenes with cells)")
+                  .field([](auto& s) -> auto& { return s.plots; }));
+
+  // [render]
+  t.push_back(Entry("render.frames", ParamType::Bool, "-")
+                  .byDefault("false")
+                  .doc("render every frame to frames/frame_NNNNNN.png (rbcflow run --frames)")
+                  .field([](auto& s) -> auto& { return s.render_frames; }));
+  t.push_back(Entry("render.movie", ParamType::Bool, "-")
+                  .byDefault("false")
+                  .doc("encode the frames into movie.mp4 at the end (rbcflow run --movie)")
+                  .field([](auto& s) -> auto& { return s.render_movie; }));
+  t.push_back(Entry("render.width", ParamType::Int, "pixels")
+                  .range(closed(64, 8192))
+                  .byDefault("1280")
+                  .doc("frame width")
+                  .field([](auto& s) -> auto& { return s.render_width; }));
+  t.push_back(Entry("render.height", ParamType::Int, "pixels")
+                  .range(closed(0, 8192))
+                  .byDefault("0")
+                  .doc("frame height; 0 = from the domain's aspect ratio")
+                  .field([](auto& s) -> auto& { return s.render_height; }));
+  t.push_back(Entry("render.color_by", ParamType::String, "-")
+                  .byDefault("\"\"")
+                  .doc("particle field to colour the fluid by (e.g. pressure, speed); empty = "
+                       "phase colours")
+                  .field([](auto& s) -> auto& { return s.render_color_by; }));
+  t.push_back(Entry("render.fps", ParamType::Int, "1/s")
+                  .range(closed(1, 120))
+                  .byDefault("10")
+                  .doc("frames per second of the movie")
+                  .field([](auto& s) -> auto& { return s.render_fps; }));
 
   // [health]
   t.push_back(Entry("health.max_density_deviation", ParamType::Double, "-")

@@ -109,6 +109,20 @@ struct SceneSpec {
 
   // [output]
   double output_interval = 0.0;  // simulated time between diagnostics rows [s]; 0 = end only
+  int frame_every = 1;           // a frame (.vtp, fields.h5, PNG) every k-th diagnostics row
+  bool vtk = true;               // write the .vtp/.pvd series
+  std::string fields = "velocity,pressure,density";  // particle fields in frames, comma-separated
+  bool h5_fields = false;        // also write the frames' particle fields to fields.h5
+  int checkpoint_interval = 0;   // steps between checkpoints; 0 = only at the end, Ctrl-C, failure
+  bool plots = true;             // plots of the per-cell diagnostics at the end (scenes with cells)
+
+  // [render]
+  bool render_frames = false;    // PNG frames of every frame (rbcflow run --frames)
+  bool render_movie = false;     // encode the PNG frames into movie.mp4 (rbcflow run --movie)
+  int render_width = 1280;       // frame width [pixels]
+  int render_height = 0;         // frame height [pixels]; 0 = from the domain's aspect ratio
+  std::string render_color_by;   // particle field to colour the fluid by; "" = phase colours
+  int render_fps = 10;           // frames per second of the movie
 
   // [health]
   double max_density_deviation = 0.05;  // stop when any |rho/rho0 - 1| exceeds this [-]

@@ -252,6 +252,67 @@ DtLimit Simulation::nextDtLimit() const {
   return dtLimits(spec_, d_, vmax_).binding();
 }
 
+DynamicState Simulation::dynamicState() const {
+  DynamicState s;
+  copyState(s);
+  return s;
+}
+
+// Assignments into `s` reuse its storage (saveGood() runs every few steps).
+void Simulation::copyState(DynamicState& s) const {
+  s.step = step_;
+  s.t = t_;
+  s.last_dt = last_dt_;
+  s.last_limit = last_limit_;
+  s.vmax = vmax_;
+  s.x = p_.x;
+  s.v = p_.v;
+  s.a = p_.a;
+  s.v_eval = v_eval_;
+  s.rho = p_.rho;
+  s.p = p_.p;
+  s.kappa = p_.kappa;
+  s.x_at_build = nl_.builtAt();
+  s.cell_energy.clear();
+  for (const Cell& c : cells_) s.cell_energy.push_back(c.energy);
+}
+
+// The lists are rebuilt from the positions of their last build, so they are the lists the
+// uninterrupted run holds; forces are not recomputed (a(n) is part of the state).
+void Simulation::restore(const DynamicState& s) {
+  const std::size_t n = p_.size();
+  auto fits = [&](std::size_t size, std::size_t want, const char* name) {
+    if (size != want)
+      throw std::invalid_argument(std::string(name) + " has " + std::to_string(size) +
+                                  " entries, the scene has " + std::to_string(want));
+  };
+  fits(s.x.size(), n, "position");
+  fits(s.v.size(), n, "velocity");
+  fits(s.a.size(), n, "acceleration");
+  fits(s.v_eval.size(), n, "v_eval");
+  fits(s.rho.size(), n, "density");
+  fits(s.p.size(), n, "pressure");
+  fits(s.kappa.size(), n, "kappa");
+  fits(s.x_at_build.size(), n, "x_at_build");
+  fits(s.cell_energy.size(), cells_.size(), "cell_energy");
+  step_ = s.step;
+  t_ = s.t;
+  last_dt_ = s.last_dt;
+  last_limit_ = s.last_limit;
+  vmax_ = s.vmax;
+  p_.x = s.x;
+  p_.v = s.v;
+  p_.a = s.a;
+  v_eval_ = s.v_eval;
+  p_.rho = s.rho;
+  p_.p = s.p;
+  p_.kappa = s.kappa;
+  for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c].energy = s.cell_energy[c];
+  nl_.build(s.x_at_build, p_.n_fluid, box_, d_.support + skin_);
+  failure_.reset();
+  saveGood();
+}
+
 void Simulation::refresh() {
   v_eval_ = p_.v;
   nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
@@ -261,11 +322,12 @@ void Simulation::refresh() {
 std::size_t Simulation::memoryBytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   const Particles& p = p_;
-  const SavedState& g = last_good_;
+  const DynamicState& g = last_good_;
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
-         bytes(vol_) + bytes(g.x) + bytes(g.v) + bytes(g.rho) + bytes(g.p) + nl_.memoryBytes();
+         bytes(vol_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) + bytes(g.v_eval) +
+         bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) + nl_.memoryBytes();
 }
 
 void Simulation::resetStageTimes() {
@@ -735,12 +797,7 @@ Failure Simulation::describe(std::size_t i, const std::string& reason) const {
 }
 
 void Simulation::saveGood() {
-  last_good_.step = step_;
-  last_good_.t = t_;
-  last_good_.x = p_.x;
-  last_good_.v = p_.v;
-  last_good_.rho = p_.rho;
-  last_good_.p = p_.p;
+  copyState(last_good_);
 }
 
 // Diagnostics summed in fixed blocks so the result does not depend on the thread count.

@@ -81,12 +81,19 @@ struct PairAccel {
   Vec2 viscous;
 };
 
-// The state kept at the last health check that passed.
-struct SavedState {
+
+// Everything that changes while stepping: restoring it into a Simulation built from the same
+// scene continues the run bitwise as if it had never stopped (a checkpoint holds one).
+struct DynamicState {
   std::uint64_t step = 0;
   double t = 0;
-  std::vector<Vec2> x, v;
-  std::vector<double> rho, p;
+  double last_dt = 0;
+  DtLimit last_limit = DtLimit::Fixed;
+  double vmax = 0;
+  std::vector<Vec2> x, v, a, v_eval;  // v_eval: velocities the last forces saw
+  std::vector<double> rho, p, kappa;
+  std::vector<Vec2> x_at_build;        // positions of the last neighbour-list build
+  std::vector<MembraneEnergy> cell_energy;
 };
 
 // Scene features the format accepts but this Simulation cannot build yet; a scene that uses one
@@ -119,7 +126,13 @@ class Simulation {
   // Membrane node positions of `c` made continuous across periodic boundaries (node 0 as it is).
   std::vector<Vec2> unwrappedNodes(const Cell& c) const;
   const std::optional<Failure>& failure() const { return failure_; }
-  const SavedState& lastGood() const { return last_good_; }
+  // The state at the last health check that passed (a failure's restartable last good state).
+  const DynamicState& lastGood() const { return last_good_; }
+
+  // The dynamic state now, and its restoration (throws std::invalid_argument naming the array
+  // whose size does not fit this scene).
+  DynamicState dynamicState() const;
+  void restore(const DynamicState& s);
 
   const Particles& particles() const { return p_; }
   // Direct access to the state, for tests and tools: call refresh() after editing it.
@@ -153,6 +166,7 @@ class Simulation {
   void seedCells(std::vector<Vec2>& membrane_x, std::vector<std::int32_t>& membrane_cell);
   bool healthStage();
   void saveGood();
+  void copyState(DynamicState& s) const;
   Failure describe(std::size_t i, const std::string& reason) const;
   double wallDistance(std::size_t i, int side) const;
   PairAccel pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const;
@@ -180,7 +194,7 @@ class Simulation {
   double vmax_ = 0;  // largest fluid speed after the last step [m/s]
 
   std::optional<Failure> failure_;
-  SavedState last_good_;
+  DynamicState last_good_;
   std::vector<StageTime> stages_;
 };
 

@@ -41,11 +41,34 @@ std::vector<double> fieldValues(const FrameSnapshot& s, std::string_view name) {
   return out;
 }
 
+std::vector<std::string> splitFieldList(std::string_view list) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    std::size_t end = list.find(',', start);
+    if (end == std::string_view::npos) end = list.size();
+    std::string_view name = list.substr(start, end - start);
+    while (!name.empty() && name.front() == ' ') name.remove_prefix(1);
+    while (!name.empty() && name.back() == ' ') name.remove_suffix(1);
+    if (!name.empty()) out.emplace_back(name);
+    start = end + 1;
+  }
+  return out;
+}
+
 std::uint64_t sceneFingerprint(std::string_view resolved_scene) {
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis
-  for (unsigned char c : resolved_scene) {
-    h ^= c;
-    h *= 1099511628211ull;  // FNV-1a prime
+  std::size_t start = 0;
+  while (start < resolved_scene.size()) {
+    std::size_t end = resolved_scene.find('\n', start);
+    if (end == std::string_view::npos) end = resolved_scene.size();
+    const std::string_view line = resolved_scene.substr(start, end - start + 1);
+    start = end + 1;
+    if (line.starts_with('#')) continue;  // where the scene was read from is not the scene
+    for (unsigned char c : line) {
+      h ^= c;
+      h *= 1099511628211ull;  // FNV-1a prime
+    }
   }
   return h;
 }

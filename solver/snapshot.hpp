@@ -64,7 +64,11 @@ const FieldInfo* findParticleField(std::string_view name);
 // Values of field `name` for every particle of `s`, `components` per particle.
 std::vector<double> fieldValues(const FrameSnapshot& s, std::string_view name);
 
-// 64-bit FNV-1a hash of the resolved scene text: equal for frames of the same scene.
+// The names of a comma-separated list ("velocity, pressure"), blanks trimmed, empty names dropped.
+std::vector<std::string> splitFieldList(std::string_view list);
+
+// 64-bit FNV-1a hash of the resolved scene text without its comment lines (which say where it
+// was read from): equal for frames of the same scene, also across a restart.
 std::uint64_t sceneFingerprint(std::string_view resolved_scene);
 
 // The snapshot of `sim` now. `fingerprint` identifies the scene (sceneFingerprint()).

@@ -759,7 +759,8 @@ TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
     EXPECT_EQ(s.band_width, 1e-6) << name;
     EXPECT_EQ(s.expected_speed, 0.05) << name;
     EXPECT_EQ(s.end_time, 4e-4) << name;
-    EXPECT_EQ(s.dt, 1e-9) << name;
+    // Adaptive step (the membrane limit, ~3e-9 s); the paper's fixed 1e-9 s is a --set away.
+    EXPECT_EQ(s.dt, 0.0) << name;
     EXPECT_EQ(s.output_interval, 1e-5) << name;
     EXPECT_EQ(s.left.type, SideType::Periodic) << name;
     EXPECT_EQ(s.bottom.type, SideType::Wall) << name;

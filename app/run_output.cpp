@@ -1,0 +1,77 @@
+#include "app/run_output.hpp"
+
+#include <stdexcept>
+
+namespace rbcflow::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+DiagnosticsFile openDiagnostics(const fs::path& dir, const std::string& scene,
+                                const std::optional<RunOutput::Resume>& resume) {
+  const std::string path = (dir / "diagnostics.h5").string();
+  return resume ? DiagnosticsFile(path, scene, resume->step) : DiagnosticsFile(path, scene);
+}
+}  // namespace
+
+RunOutput::RunOutput(const fs::path& dir, const SceneSpec& spec, const std::string& scene,
+                     std::optional<Resume> resume)
+    : dir_(dir), scene_(scene), diag_(openDiagnostics(dir, scene, resume)) {
+  const std::vector<std::string> fields = splitFieldList(spec.fields);
+  if (spec.vtk) {
+    vtp_ = std::make_unique<render::VtpSeries>(dir, fields);
+    if (resume) vtp_->resumeBefore(resume->t);
+  }
+  if (spec.h5_fields) {
+    const std::optional<std::uint64_t> last = resume ? std::optional(resume->step) : std::nullopt;
+    fields_ = std::make_unique<FieldsFile>((dir / "fields.h5").string(), scene, fields, last);
+  }
+}
+
+RunOutput::~RunOutput() {
+  if (closed_) return;
+  try {
+    close("incomplete");
+  } catch (...) {
+  }
+}
+
+void RunOutput::row(const GlobalDiagnostics& g, std::vector<CellDiagnostics> cells) {
+  thread_.post([this, g, cells = std::move(cells)] { diag_.append(g, cells); });
+}
+
+void RunOutput::frame(FrameSnapshot s) {
+  ++frames_;
+  thread_.post([this, s = std::move(s)] {
+    diag_.append(s.global, s.cells);
+    if (vtp_) vtp_->write(s);
+    if (fields_) fields_->append(s);
+  });
+}
+
+void RunOutput::checkpoint(Checkpoint c, const std::string& name) {
+  thread_.post([path = (dir_ / name).string(), c = std::move(c)] { writeCheckpoint(path, c); });
+}
+
+// Files are closed even after a writer error, so that what was written stays valid.
+void RunOutput::close(const std::string& status) {
+  closed_ = true;
+  std::exception_ptr err;
+  try {
+    thread_.finish();
+  } catch (...) {
+    err = std::current_exception();
+  }
+  std::string why;
+  if (err) try {
+      std::rethrow_exception(err);
+    } catch (const std::exception& e) {
+      why = e.what();
+    }
+  const std::string final_status = err ? "output error: " + why : status;
+  diag_.close(final_status);
+  if (fields_) fields_->close(final_status);
+  if (err) std::rethrow_exception(err);
+}
+
+}  // namespace rbcflow::app

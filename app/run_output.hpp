@@ -1,0 +1,61 @@
+// RunOutput: the files of one run folder, written on a WriterThread from FrameSnapshots.
+//   diagnostics.h5      a row per output time (global and per-cell series)
+//   series.pvd, vtk/    a .vtp frame every output.frame_every rows (output.vtk)
+//   fields.h5           the same frames' particle fields (output.h5_fields)
+//   frames/             PNG frames (render.frames), rendered on the writer thread
+//   checkpoint.h5       the latest checkpoint
+// The stepping thread only takes snapshots and posts them; writer errors come back as
+// std::runtime_error from the next call.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/writer_thread.hpp"
+#include "solver/checkpoint.hpp"
+#include "solver/h5_fields.hpp"
+#include "solver/h5_output.hpp"
+#include "solver/snapshot.hpp"
+#include "render/vtp_series.hpp"
+
+namespace rbcflow::app {
+
+class RunOutput {
+ public:
+  // Opens the files in `dir` (created if missing). With `resume` (the checkpoint's step and
+  // time), existing series keep what they hold before that point and continue from there.
+  struct Resume {
+    std::uint64_t step;
+    double t;
+  };
+  RunOutput(const std::filesystem::path& dir, const SceneSpec& spec, const std::string& scene,
+            std::optional<Resume> resume);
+  ~RunOutput();
+
+  // A diagnostics row only.
+  void row(const GlobalDiagnostics& g, std::vector<CellDiagnostics> cells);
+  // A diagnostics row and a frame for every frame writer.
+  void frame(FrameSnapshot s);
+  // Write `c` to checkpoint.h5 (or `name` in the folder), replacing the previous one.
+  void checkpoint(Checkpoint c, const std::string& name = "checkpoint.h5");
+  // Rethrow a writer error, if any.
+  void check() { thread_.check(); }
+  // Wait for every queued write, then close the files with `status`.
+  void close(const std::string& status);
+
+  std::size_t framesWritten() const { return frames_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::string scene_;
+  DiagnosticsFile diag_;
+  std::unique_ptr<render::VtpSeries> vtp_;
+  std::unique_ptr<FieldsFile> fields_;
+  std::size_t frames_ = 0;
+  bool closed_ = false;
+  WriterThread thread_;  // last: joined before the files above are destroyed
+};
+
+}  // namespace rbcflow::app

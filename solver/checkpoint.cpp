@@ -1,0 +1,206 @@
+// Checkpoint files (see checkpoint.hpp). Layout: root attributes format, version, scene,
+// scene_fingerprint, status, step, t, last_dt, last_limit, vmax; datasets position, velocity,
+// acceleration, v_eval, x_at_build (n x 2), density, pressure, kappa (n), kind (n, uint8) and
+// cell_energy (cells x 3: stretch, bend, area).
+#include "solver/checkpoint.hpp"
+
+#include <H5Cpp.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "solver/snapshot.hpp"
+
+namespace rbcflow {
+
+namespace {
+
+constexpr const char* kFormat = "rbcflow checkpoint";
+constexpr int kVersion = 1;
+
+template <class T>
+void writeAttr(H5::H5Object& obj, const char* name, const H5::PredType& type, const T& value) {
+  obj.createAttribute(name, type, H5::DataSpace()).write(type, &value);
+}
+
+void writeText(H5::H5Object& obj, const char* name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
+  obj.createAttribute(name, type, H5::DataSpace()).write(type, value.empty() ? " " : value);
+}
+
+void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols) {
+  hsize_t dims[2] = {rows, cols};
+  H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(cols > 1 ? 2 : 1, dims));
+  if (rows > 0) d.write(data, H5::PredType::NATIVE_DOUBLE);
+}
+
+// Readers that name what is wrong.
+struct Reader {
+  const std::string& path;
+  H5::H5File& f;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(path + ": " + what);
+  }
+  bool hasAttr(const char* name) const { return f.attrExists(name); }
+  template <class T>
+  T attr(const char* name, const H5::PredType& type) const {
+    if (!f.attrExists(name)) fail(std::string("damaged checkpoint: attribute '") + name + "' missing");
+    T v{};
+    f.openAttribute(name).read(type, &v);
+    return v;
+  }
+  std::string text(const char* name) const {
+    if (!f.attrExists(name)) fail(std::string("damaged checkpoint: attribute '") + name + "' missing");
+    H5::Attribute a = f.openAttribute(name);
+    std::string s;
+    a.read(a.getStrType(), s);
+    return s;
+  }
+  std::vector<double> doubles(const char* name, hsize_t rows, hsize_t cols) const {
+    if (!f.nameExists(name)) fail(std::string("damaged checkpoint: dataset '") + name + "' missing");
+    H5::DataSet d = f.openDataSet(name);
+    H5::DataSpace s = d.getSpace();
+    hsize_t dims[2] = {0, 1};
+    const int rank = s.getSimpleExtentNdims();
+    if (rank != (cols > 1 ? 2 : 1)) fail(std::string("damaged checkpoint: dataset '") + name + "' has the wrong shape");
+    s.getSimpleExtentDims(dims);
+    if (dims[0] != rows || (rank == 2 && dims[1] != cols))
+      fail(std::string("damaged checkpoint: dataset '") + name + "' has " + std::to_string(dims[0]) +
+           " rows, expected " + std::to_string(rows));
+    std::vector<double> v(rows * cols);
+    if (rows > 0) d.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    return v;
+  }
+  std::vector<Vec2> vec2s(const char* name, hsize_t rows) const {
+    const std::vector<double> flat = doubles(name, rows, 2);
+    std::vector<Vec2> v(rows);
+    for (hsize_t i = 0; i < rows; ++i) v[i] = Vec2(flat[2 * i], flat[2 * i + 1]);
+    return v;
+  }
+};
+
+}  // namespace
+
+Checkpoint makeCheckpoint(const Simulation& sim, const std::string& scene, const std::string& status) {
+  return {scene, status, sim.dynamicState(), sim.particles().kind};
+}
+
+void writeCheckpoint(const std::string& path, const Checkpoint& c) {
+  const DynamicState& s = c.state;
+  const std::string& scene = c.scene;
+  const std::string& status = c.status;
+  const hsize_t n = s.x.size();
+  const std::string part = path + ".part";
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(part, H5F_ACC_TRUNC);
+    writeText(f, "format", kFormat);
+    writeAttr(f, "version", H5::PredType::NATIVE_INT, kVersion);
+    writeText(f, "scene", scene);
+    writeAttr(f, "scene_fingerprint", H5::PredType::NATIVE_UINT64, sceneFingerprint(scene));
+    writeText(f, "status", status);
+    writeAttr(f, "step", H5::PredType::NATIVE_UINT64, s.step);
+    writeAttr(f, "t", H5::PredType::NATIVE_DOUBLE, s.t);
+    writeAttr(f, "last_dt", H5::PredType::NATIVE_DOUBLE, s.last_dt);
+    writeAttr(f, "last_limit", H5::PredType::NATIVE_INT, static_cast<int>(s.last_limit));
+    writeAttr(f, "vmax", H5::PredType::NATIVE_DOUBLE, s.vmax);
+    writeArray(f, "position", s.x.data()->data(), n, 2);
+    writeArray(f, "velocity", s.v.data()->data(), n, 2);
+    writeArray(f, "acceleration", s.a.data()->data(), n, 2);
+    writeArray(f, "v_eval", s.v_eval.data()->data(), n, 2);
+    writeArray(f, "x_at_build", s.x_at_build.data()->data(), n, 2);
+    writeArray(f, "density", s.rho.data(), n, 1);
+    writeArray(f, "pressure", s.p.data(), n, 1);
+    writeArray(f, "kappa", s.kappa.data(), n, 1);
+    std::vector<double> energy;
+    for (const MembraneEnergy& e : s.cell_energy) energy.insert(energy.end(), {e.stretch, e.bend, e.area});
+    writeArray(f, "cell_energy", energy.data(), s.cell_energy.size(), 3);
+    std::vector<std::uint8_t> kind(n);
+    for (hsize_t i = 0; i < n; ++i) kind[i] = static_cast<std::uint8_t>(c.kind[i]);
+    hsize_t dims[1] = {n};
+    f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims))
+        .write(kind.data(), H5::PredType::NATIVE_UINT8);
+    f.close();
+  } catch (const H5::Exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(part, ec);
+    throw std::runtime_error(part + ": cannot write checkpoint (" + e.getDetailMsg() + ")");
+  }
+  std::error_code ec;
+  std::filesystem::rename(part, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
+}
+
+Checkpoint readCheckpoint(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such checkpoint file");
+  H5::Exception::dontPrint();
+  H5::H5File f;
+  try {
+    f = H5::H5File(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception&) {
+    throw std::runtime_error(path + ": not an HDF5 file, or damaged (cannot open it)");
+  }
+  try {
+    Reader r{path, f};
+    if (!r.hasAttr("format") || r.text("format") != kFormat)
+      r.fail("not an rbcflow checkpoint (no 'format' attribute saying \"rbcflow checkpoint\")");
+    const int version = r.attr<int>("version", H5::PredType::NATIVE_INT);
+    if (version != kVersion)
+      r.fail("checkpoint format version " + std::to_string(version) + ", this rbcflow reads " +
+             std::to_string(kVersion));
+    Checkpoint c;
+    c.scene = r.text("scene");
+    if (sceneFingerprint(c.scene) != r.attr<std::uint64_t>("scene_fingerprint", H5::PredType::NATIVE_UINT64))
+      r.fail("damaged checkpoint: the scene text does not match its fingerprint");
+    c.status = r.text("status");
+    DynamicState& s = c.state;
+    s.step = r.attr<std::uint64_t>("step", H5::PredType::NATIVE_UINT64);
+    s.t = r.attr<double>("t", H5::PredType::NATIVE_DOUBLE);
+    s.last_dt = r.attr<double>("last_dt", H5::PredType::NATIVE_DOUBLE);
+    const int limit = r.attr<int>("last_limit", H5::PredType::NATIVE_INT);
+    if (limit < 0 || limit > static_cast<int>(DtLimit::Membrane)) r.fail("damaged checkpoint: bad last_limit");
+    s.last_limit = static_cast<DtLimit>(limit);
+    s.vmax = r.attr<double>("vmax", H5::PredType::NATIVE_DOUBLE);
+    if (!f.nameExists("kind")) r.fail("damaged checkpoint: dataset 'kind' missing");
+    H5::DataSet kd = f.openDataSet("kind");
+    const hsize_t n = kd.getSpace().getSimpleExtentNpoints();
+    std::vector<std::uint8_t> kind(n);
+    if (n > 0) kd.read(kind.data(), H5::PredType::NATIVE_UINT8);
+    for (std::uint8_t k : kind) {
+      if (k > static_cast<std::uint8_t>(Kind::Wall)) r.fail("damaged checkpoint: bad particle kind");
+      c.kind.push_back(static_cast<Kind>(k));
+    }
+    s.x = r.vec2s("position", n);
+    s.v = r.vec2s("velocity", n);
+    s.a = r.vec2s("acceleration", n);
+    s.v_eval = r.vec2s("v_eval", n);
+    s.x_at_build = r.vec2s("x_at_build", n);
+    s.rho = r.doubles("density", n, 1);
+    s.p = r.doubles("pressure", n, 1);
+    s.kappa = r.doubles("kappa", n, 1);
+    if (!f.nameExists("cell_energy")) r.fail("damaged checkpoint: dataset 'cell_energy' missing");
+    H5::DataSpace es = f.openDataSet("cell_energy").getSpace();
+    hsize_t edims[2] = {0, 0};
+    es.getSimpleExtentDims(edims);
+    const std::vector<double> e = r.doubles("cell_energy", edims[0], 3);
+    for (hsize_t k = 0; k < edims[0]; ++k) s.cell_energy.push_back({e[3 * k], e[3 * k + 1], e[3 * k + 2]});
+    return c;
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(path + ": damaged checkpoint (" + e.getDetailMsg() + ")");
+  }
+}
+
+void restoreCheckpoint(Simulation& sim, const Checkpoint& c, const std::string& path) {
+  if (c.kind != sim.particles().kind)
+    throw std::runtime_error(path + ": the state does not fit the scene (" +
+                             std::to_string(c.kind.size()) + " particles of other kinds than the " +
+                             std::to_string(sim.particles().size()) + " the scene seeds)");
+  try {
+    sim.restore(c.state);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(path + ": the state does not fit the scene (" + e.what() + ")");
+  }
+}
+
+}  // namespace rbcflow
