@@ -53,25 +53,28 @@ void RunOutput::checkpoint(Checkpoint c, const std::string& name) {
   thread_.post([path = (dir_ / name).string(), c = std::move(c)] { writeCheckpoint(path, c); });
 }
 
-// Files are closed even after a writer error, so that what was written stays valid.
+// Every file is closed even after an error, so that what was written stays valid; the first
+// error is the one reported.
 void RunOutput::close(const std::string& status) {
   closed_ = true;
-  std::exception_ptr err;
-  try {
-    thread_.finish();
-  } catch (...) {
-    err = std::current_exception();
-  }
-  std::string why;
-  if (err) try {
-      std::rethrow_exception(err);
-    } catch (const std::exception& e) {
-      why = e.what();
+  std::exception_ptr first;
+  auto attempt = [&](auto&& f) {
+    try {
+      f();
+    } catch (...) {
+      if (!first) first = std::current_exception();
     }
-  const std::string final_status = err ? "output error: " + why : status;
-  diag_.close(final_status);
-  if (fields_) fields_->close(final_status);
-  if (err) std::rethrow_exception(err);
+  };
+  attempt([&] { thread_.finish(); });
+  std::string final_status = status;
+  if (first) try {
+      std::rethrow_exception(first);
+    } catch (const std::exception& e) {
+      final_status = std::string("output error: ") + e.what();
+    }
+  attempt([&] { diag_.close(final_status); });
+  if (fields_) attempt([&] { fields_->close(final_status); });
+  if (first) std::rethrow_exception(first);
 }
 
 }  // namespace rbcflow::app

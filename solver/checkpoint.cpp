@@ -7,6 +7,7 @@
 #include <H5Cpp.h>
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "solver/snapshot.hpp"
@@ -92,9 +93,14 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   const std::string& status = c.status;
   const hsize_t n = s.x.size();
   const std::string part = path + ".part";
+  // The file is built in memory (HDF5's core driver) and written out by plain I/O: a full disk
+  // is then an ordinary write error here, not a failure inside HDF5's own close.
+  std::vector<char> image;
   try {
-    H5::Exception::dontPrint();
-    H5::H5File f(part, H5F_ACC_TRUNC);
+    H5::Exception::dontPrint();  // per thread: checkpoints are written on the writer thread
+    H5::FileAccPropList fapl;
+    fapl.setCore(1 << 20, false);
+    H5::H5File f(part, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
     writeText(f, "format", kFormat);
     writeAttr(f, "version", H5::PredType::NATIVE_INT, kVersion);
     writeText(f, "scene", scene);
@@ -121,11 +127,24 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     hsize_t dims[1] = {n};
     f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims))
         .write(kind.data(), H5::PredType::NATIVE_UINT8);
+    f.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
+    if (size <= 0) throw H5::FileIException("H5Fget_file_image", "no file image");
+    image.resize(std::size_t(size));
+    H5Fget_file_image(f.getId(), image.data(), image.size());
     f.close();
   } catch (const H5::Exception& e) {
-    std::error_code ec;
-    std::filesystem::remove(part, ec);
-    throw std::runtime_error(part + ": cannot write checkpoint (" + e.getDetailMsg() + ")");
+    throw std::runtime_error(part + ": cannot build checkpoint (" + e.getDetailMsg() + ")");
+  }
+  {
+    std::ofstream out(part, std::ios::binary | std::ios::trunc);
+    out.write(image.data(), std::streamsize(image.size()));
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(part, ec);
+      throw std::runtime_error(part + ": cannot write checkpoint (disk full or not writable)");
+    }
   }
   std::error_code ec;
   std::filesystem::rename(part, path, ec);

@@ -30,6 +30,7 @@ struct FieldsFile::Impl {
   std::vector<std::string> fields;
   H5::H5File file;
   H5::Group frames;
+  bool failed = false;  // a write failed: the file keeps its temporary name
 };
 
 FieldsFile::FieldsFile(const std::string& path, const std::string& resolved_scene,
@@ -79,6 +80,7 @@ FieldsFile::~FieldsFile() {
 void FieldsFile::append(const FrameSnapshot& s) {
   auto& m = *impl_;
   const hsize_t n = s.size();
+  H5::Exception::dontPrint();  // per thread: appends come from the writer thread
   try {
     H5::Group g = m.frames.createGroup(frameName(s.step));
     g.createAttribute("t", H5::PredType::NATIVE_DOUBLE, H5::DataSpace())
@@ -111,6 +113,7 @@ void FieldsFile::append(const FrameSnapshot& s) {
     }
     m.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {
+    m.failed = true;
     throw std::runtime_error(m.part + ": cannot write frame at step " + std::to_string(s.step) +
                              " (" + e.getDetailMsg() + ")");
   }
@@ -119,6 +122,16 @@ void FieldsFile::append(const FrameSnapshot& s) {
 void FieldsFile::close(const std::string& status) {
   auto& m = *impl_;
   if (m.file.getId() < 0) return;
+  H5::Exception::dontPrint();
+  // After a failed write the file may be damaged: it must not take the name of a complete one.
+  if (m.failed) {
+    try {
+      m.frames.close();
+      m.file.close();
+    } catch (const H5::Exception&) {
+    }
+    throw std::runtime_error(m.part + ": left under its temporary name after a write error");
+  }
   try {
     setText(m.file, "status", status);
     m.frames.close();

@@ -63,6 +63,7 @@ struct DiagnosticsFile::Impl {
   // Per cell, in the order of CellSeries::kNames.
   std::vector<std::vector<Series>> cells;
   hsize_t rows = 0;
+  bool failed = false;  // a write failed: the file keeps its temporary name
 };
 
 namespace {
@@ -203,6 +204,7 @@ DiagnosticsFile::~DiagnosticsFile() {
 
 void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellDiagnostics>& cells) {
   auto& m = *impl_;
+  H5::Exception::dontPrint();  // per thread: appends may come from a writer thread
   try {
     // The cell groups are created with the first row.
     if (m.rows == 0 && !cells.empty()) {
@@ -232,6 +234,7 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellD
     ++m.rows;
     m.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {
+    m.failed = true;
     throw std::runtime_error(m.part + ": cannot write diagnostics (" + e.getDetailMsg() + ")");
   }
 }
@@ -239,6 +242,16 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellD
 void DiagnosticsFile::close(const std::string& status) {
   auto& m = *impl_;
   if (m.file.getId() < 0) return;
+  H5::Exception::dontPrint();
+  // After a failed write the file may be damaged: it must not take the name of a complete one.
+  if (m.failed) {
+    try {
+      m.global.close();
+      m.file.close();
+    } catch (const H5::Exception&) {
+    }
+    throw std::runtime_error(m.part + ": left under its temporary name after a write error");
+  }
   try {
     m.file.removeAttr("status");
     setStringAttr(m.file, "status", status);

@@ -9,12 +9,13 @@ add_executable(rbcflow_tests
   test_kernel.cpp
   test_membrane.cpp
   test_neighbors.cpp
+  test_output.cpp
   test_readme.cpp
   test_scene.cpp
   test_simulation.cpp
   test_study.cpp
 )
-target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
+target_link_libraries(rbcflow_tests PRIVATE rbcflow_app GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE
   RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RBCFLOW_BINARY="$<TARGET_FILE:rbcflow>")

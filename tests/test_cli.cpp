@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <H5Cpp.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -37,6 +38,47 @@ std::string rootAttribute(const fs::path& file, const char* name) {
   std::string s;
   a.read(a.getStrType(), s);
   return s;
+}
+
+// Start `rbcflow args...` with stderr to `log`; optionally limit the size of any file it writes.
+pid_t start(const std::vector<std::string>& args, const fs::path& log, rlim_t max_file = 0) {
+  fs::create_directories(log.parent_path());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(log.c_str(), "w", stderr)) _exit(126);
+    if (max_file > 0) {
+      // Writes past the limit fail with EFBIG, as on a full disk (the signal is ignored).
+      signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{max_file, max_file};
+      setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    std::vector<char*> argv{const_cast<char*>(kBin.c_str())};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(kBin.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int exitCode(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string text(const fs::path& file) {
+  std::ifstream f(file);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+// The raw bytes of a dataset.
+std::vector<char> datasetBytes(const fs::path& file, const char* name) {
+  H5::H5File f(file.string(), H5F_ACC_RDONLY);
+  H5::DataSet d = f.openDataSet(name);
+  std::vector<char> bytes(d.getStorageSize());
+  d.read(bytes.data(), d.getDataType());
+  return bytes;
 }
 
 }  // namespace
@@ -114,4 +156,85 @@ TEST(Cli, ValidateJsonPrintsOneObjectPerRow) {
   EXPECT_EQ(pclose(p), 0);
   EXPECT_EQ(rows, 5);  // four listed times and the steady state
   EXPECT_TRUE(steady);
+}
+
+// Output issue item 3: a run interrupted by Ctrl-C and continued with --restart ends bitwise
+// where the uninterrupted run ends, with the same diagnostics rows and the same .vtp frames.
+TEST(Cli, RestartAfterCtrlCGivesTheUninterruptedRunBitwise) {
+  const fs::path whole = scratch("whole"), cut = scratch("cut");
+  const std::string scene = kScenes + "poiseuille.toml";
+  ASSERT_EQ(run("run " + scene + " --set time.end=1.2 --out " + whole.string()), 0);
+
+  const pid_t pid = start({"run", scene, "--set", "time.end=1.2", "--out", cut.string()},
+                          scratch("cut_log") / "log");
+  for (int k = 0; k < 400 && !fs::exists(cut / "series.pvd"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  ASSERT_EQ(exitCode(pid), 130) << "the run ended before it could be interrupted";
+  ASSERT_EQ(rootAttribute(cut / "checkpoint.h5", "status"), "interrupted");
+  ASSERT_EQ(run("run --restart " + (cut / "checkpoint.h5").string()), 0);
+
+  for (const char* d : {"position", "velocity", "density", "pressure"})
+    EXPECT_EQ(datasetBytes(whole / "checkpoint.h5", d), datasetBytes(cut / "checkpoint.h5", d)) << d;
+  for (const char* d : {"/global/step", "/global/t", "/global/kinetic_energy", "/global/flow_rate"})
+    EXPECT_EQ(datasetBytes(whole / "diagnostics.h5", d), datasetBytes(cut / "diagnostics.h5", d)) << d;
+  EXPECT_EQ(text(whole / "series.pvd"), text(cut / "series.pvd"));
+  for (const auto& e : fs::directory_iterator(whole / "vtk"))
+    EXPECT_EQ(text(e.path()), text(cut / "vtk" / e.path().filename())) << e.path();
+}
+
+// Output issue item 3: --restart refuses what is not a checkpoint, before writing anything.
+TEST(Cli, RestartFromADamagedCheckpointExitsTwoWithTheReason) {
+  const fs::path dir = scratch("restart_bad");
+  fs::create_directories(dir);
+  std::ofstream(dir / "checkpoint.h5") << "garbage";
+  const fs::path log = dir / "log";
+  EXPECT_EQ(exitCode(start({"run", "--restart", (dir / "checkpoint.h5").string()}, log)), 2);
+  EXPECT_NE(text(log).find("checkpoint.h5: not an HDF5 file"), std::string::npos) << text(log);
+  EXPECT_FALSE(fs::exists(dir / "diagnostics.h5"));
+}
+
+// Output issue item 8: an output folder that cannot be made is named, with exit 1.
+TEST(Cli, UnwritableOutputFolderIsNamed) {
+  const fs::path log = scratch("unwritable") / "log";
+  fs::create_directories(log.parent_path());
+  std::ofstream(log.parent_path() / "file") << "x";
+  const fs::path out = log.parent_path() / "file" / "out";  // below a regular file
+  EXPECT_EQ(exitCode(start({"run", kScenes + "couette.toml", "--out", out.string()}, log)), 1);
+  EXPECT_NE(text(log).find(out.string()), std::string::npos) << text(log);
+}
+
+// Output issue item 8: a write that fails as on a full disk stops the run with exit 1 and a
+// message naming the file. Files that were written completely keep their final names and stay
+// valid (the index lists only complete frames); a file whose own write failed keeps its
+// temporary name. The limits are measured sizes of this run's files: diagnostics.h5 46 kB,
+// .vtp frames 8-17 kB, checkpoint.h5 58 kB.
+TEST(Cli, FullDiskStopsTheRunAndLeavesValidFiles) {
+  const std::vector<std::string> args = {"run", kScenes + "couette.toml", "--set", "time.end=0.05",
+                                         "--out"};
+  {
+    // 50 kB: everything fits but the final checkpoint.
+    const fs::path out = scratch("full_ckpt"), log = scratch("full_ckpt_log") / "log";
+    auto a = args;
+    a.push_back(out.string());
+    EXPECT_EQ(exitCode(start(a, log, 50000)), 1);
+    EXPECT_NE(text(log).find("checkpoint.h5.part: cannot write checkpoint"), std::string::npos)
+        << text(log);
+    ASSERT_TRUE(fs::exists(out / "diagnostics.h5"));
+    EXPECT_EQ(rootAttribute(out / "diagnostics.h5", "status").rfind("output error", 0), 0u);
+    EXPECT_FALSE(fs::exists(out / "checkpoint.h5"));
+    const std::string index = text(out / "series.pvd");
+    for (const auto& e : fs::directory_iterator(out / "vtk"))
+      EXPECT_NE(index.find(e.path().filename().string()), std::string::npos) << e.path();
+  }
+  {
+    // 20 kB: the diagnostics file itself cannot grow; it never takes its final name.
+    const fs::path out = scratch("full_diag"), log = scratch("full_diag_log") / "log";
+    auto a = args;
+    a.push_back(out.string());
+    EXPECT_EQ(exitCode(start(a, log, 20000)), 1);
+    EXPECT_NE(text(log).find("diagnostics.h5.part: cannot write diagnostics"), std::string::npos)
+        << text(log);
+    EXPECT_FALSE(fs::exists(out / "diagnostics.h5"));
+  }
 }

@@ -1,0 +1,233 @@
+// Output: checkpoints and bitwise restart, the writer thread, the .vtp/.pvd series as VTK's own
+// XML reader sees it (output issue, items 1-3 and 8).
+#include <gtest/gtest.h>
+
+#include <H5Cpp.h>
+#include <vtkCellArray.h>
+#include <vtkDataArray.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkXMLPolyDataReader.h>
+
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <stdexcept>
+
+#include "app/writer_thread.hpp"
+#include "render/polydata.hpp"
+#include "render/vtp_series.hpp"
+#include "solver/checkpoint.hpp"
+#include "solver/scene_write.hpp"
+#include "solver/snapshot.hpp"
+
+using namespace rbcflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small healthy cell (r_c = 1.95 um) in a 10 x 7 um channel between walls, the plasma driven
+// by a body force: fluid, membrane and wall particles all move, and rebuild their lists.
+SceneSpec drivenCell() {
+  SceneSpec s;
+  s.name = "driven_cell";
+  s.dx = 0.2e-6;
+  s.length = 10e-6;
+  s.height = 7e-6;
+  s.left = s.right = {SideType::Periodic, {0, 0}};
+  s.body_force = {2e4, 0};
+  s.expected_speed = 0.02;
+  s.end_time = 1e-4;
+  CellSpec c;
+  c.center = {5e-6, 3.5e-6};
+  c.radius = 1.95e-6;
+  s.cells.push_back(c);
+  return s;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rbcflow_output_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+std::string readError(const std::string& path) {
+  try {
+    readCheckpoint(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// Item 3: a run stopped at step 40, written to disk, read back and continued, ends bitwise where
+// the uninterrupted run ends (positions, velocities, densities, cell energies).
+TEST(Checkpoint, RestoredRunContinuesBitwise) {
+  const SceneSpec spec = drivenCell();
+  Simulation whole(spec);
+  for (int k = 0; k < 100; ++k) ASSERT_TRUE(whole.step());
+
+  Simulation first(spec);
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(first.step());
+  const fs::path file = scratch("bitwise") / "checkpoint.h5";
+  writeCheckpoint(file.string(), makeCheckpoint(first, writeSceneToml(spec), "periodic"));
+  const Checkpoint c = readCheckpoint(file.string());
+  EXPECT_EQ(c.status, "periodic");
+  Simulation second(spec);
+  restoreCheckpoint(second, c, file.string());
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(second.step());
+
+  const DynamicState a = whole.dynamicState(), b = second.dynamicState();
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_TRUE(sameBits(a.x, b.x));
+  EXPECT_TRUE(sameBits(a.v, b.v));
+  EXPECT_TRUE(sameBits(a.rho, b.rho));
+  ASSERT_EQ(a.cell_energy.size(), 1u);
+  EXPECT_EQ(a.cell_energy[0].bend, b.cell_energy[0].bend);
+  // The state moved: the comparison is not between two copies of the initial state.
+  EXPECT_GT(whole.particles().v[0].norm(), 0.0);
+}
+
+// Item 3: a damaged or foreign file is refused with what is wrong, never read as a state.
+TEST(Checkpoint, DamagedOrForeignFilesAreRefusedWithTheReason) {
+  const fs::path dir = scratch("damaged");
+  const SceneSpec spec = drivenCell();
+  Simulation sim(spec);
+  const std::string good = (dir / "good.h5").string();
+  writeCheckpoint(good, makeCheckpoint(sim, writeSceneToml(spec), "final"));
+
+  std::ofstream((dir / "text.h5").string()) << "not hdf5\n";
+  EXPECT_NE(readError((dir / "text.h5").string()).find("not an HDF5 file"), std::string::npos);
+
+  fs::copy_file(good, dir / "truncated.h5");
+  fs::resize_file(dir / "truncated.h5", fs::file_size(good) / 2);
+  EXPECT_NE(readError((dir / "truncated.h5").string()).find("damaged"), std::string::npos);
+
+  {
+    H5::H5File f((dir / "foreign.h5").string(), H5F_ACC_TRUNC);
+  }
+  EXPECT_NE(readError((dir / "foreign.h5").string()).find("not an rbcflow checkpoint"),
+            std::string::npos);
+
+  fs::copy_file(good, dir / "missing.h5");
+  {
+    H5::H5File f((dir / "missing.h5").string(), H5F_ACC_RDWR);
+    f.unlink("velocity");
+  }
+  EXPECT_NE(readError((dir / "missing.h5").string()).find("dataset 'velocity' missing"),
+            std::string::npos);
+
+  EXPECT_NE(readError((dir / "absent.h5").string()).find("no such checkpoint"), std::string::npos);
+}
+
+// Item 3: the state of one scene does not go into the particles of another.
+TEST(Checkpoint, StateOfAnotherSceneIsRefused) {
+  const fs::path file = scratch("other") / "checkpoint.h5";
+  SceneSpec spec = drivenCell();
+  Simulation sim(spec);
+  writeCheckpoint(file.string(), makeCheckpoint(sim, writeSceneToml(spec), "final"));
+  spec.length = 12e-6;
+  Simulation other(spec);
+  try {
+    restoreCheckpoint(other, readCheckpoint(file.string()), file.string());
+    FAIL() << "a state of another scene was restored";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit the scene"), std::string::npos) << e.what();
+  }
+}
+
+// Item 1: jobs run in order off the posting thread; a failing job's message comes back.
+TEST(WriterThread, RunsJobsInOrderAndReportsTheFirstError) {
+  app::WriterThread w(2);
+  std::vector<int> seen;
+  for (int k = 0; k < 10; ++k) w.post([&seen, k] { seen.push_back(k); });
+  w.finish();
+  ASSERT_EQ(seen.size(), 10u);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(seen[k], k);
+
+  w.post([] { throw std::runtime_error("disk full"); });
+  std::atomic<bool> ran{false};
+  try {
+    w.post([&] { ran = true; });
+    w.finish();
+    FAIL() << "the error was lost";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "disk full");
+  }
+  EXPECT_THROW(w.check(), std::runtime_error);
+}
+
+// Item 2: the series opens in VTK's XML reader (ParaView's) with every array, the membranes as
+// closed polylines, the walls as lines, and the index's times.
+TEST(VtpSeries, FramesReadBackWithArraysPolylinesAndTimes) {
+  const fs::path dir = scratch("vtp");
+  const SceneSpec spec = drivenCell();
+  Simulation sim(spec);
+  const std::uint64_t fp = sceneFingerprint(writeSceneToml(spec));
+  render::VtpSeries series(dir, {"velocity", "pressure", "density"});
+  series.write(takeSnapshot(sim, fp));
+  for (int k = 0; k < 5; ++k) sim.step();
+  const FrameSnapshot last = takeSnapshot(sim, fp);
+  series.write(last);
+
+  // The index lists both frames with their physical times.
+  std::ifstream f(dir / "series.pvd");
+  const std::string index((std::istreambuf_iterator<char>(f)), {});
+  const std::regex entry(R"re(timestep="([^"]+)" part="0" file="([^"]+)")re");
+  std::vector<std::pair<double, std::string>> frames;
+  for (auto it = std::sregex_iterator(index.begin(), index.end(), entry); it != std::sregex_iterator(); ++it)
+    frames.emplace_back(std::stod((*it)[1]), (*it)[2]);
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_EQ(frames[1].first, last.t);
+
+  auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+  reader->SetFileName((dir / frames[1].second).c_str());
+  reader->Update();
+  vtkPolyData* pd = reader->GetOutput();
+  const std::size_t ring = last.membranes.at(0).x.size();
+  ASSERT_EQ(std::size_t(pd->GetNumberOfPoints()), last.size() + ring + 2 * 2);
+  EXPECT_EQ(std::size_t(pd->GetNumberOfVerts()), last.size());
+  EXPECT_EQ(pd->GetNumberOfLines(), 1 + 2);  // one membrane, two walls
+  for (const char* name : {"kind", "cell", "velocity", "pressure", "density"})
+    EXPECT_NE(pd->GetPointData()->GetArray(name), nullptr) << name;
+  // A particle's values survive the round trip exactly (binary, lossless compression).
+  vtkDataArray* v = pd->GetPointData()->GetArray("velocity");
+  EXPECT_EQ(v->GetComponent(7, 0), last.v[7].x());
+  // The membrane polyline is closed: it ends on its first point.
+  vtkIdType npts = 0;
+  const vtkIdType* pts = nullptr;
+  pd->GetLines()->InitTraversal();
+  ASSERT_TRUE(pd->GetLines()->GetNextCell(npts, pts));
+  EXPECT_EQ(std::size_t(npts), ring + 1);
+  EXPECT_EQ(pts[0], pts[npts - 1]);
+  render::FrameView view;
+  std::string error;
+  ASSERT_TRUE(render::readFrameView(pd, view, error)) << error;
+  EXPECT_EQ(view.t, last.t);
+  EXPECT_EQ(view.scene_fingerprint, std::to_string(fp));
+  // No temporary file is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_NE(e.path().extension(), ".part") << e.path();
+}
+
+// Item 8: a frame of another scene is refused; the series written so far stays valid.
+TEST(VtpSeries, FrameOfAnotherSceneIsRefused) {
+  const fs::path dir = scratch("vtp_other");
+  Simulation sim(drivenCell());
+  render::VtpSeries series(dir, {});
+  series.write(takeSnapshot(sim, 1));
+  EXPECT_THROW(series.write(takeSnapshot(sim, 2)), std::runtime_error);
+  EXPECT_EQ(series.frames(), 1u);
+}
