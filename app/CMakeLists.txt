@@ -1,8 +1,8 @@
 # The rbcflow command line. Its output machinery (writer thread, run folder) is a library of its
 # own so that the tests can drive it.
-add_library(rbcflow_app STATIC run_output.cpp writer_thread.cpp)
+add_library(rbcflow_app STATIC movie.cpp run_output.cpp writer_thread.cpp)
 target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)
 
-add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp cmd_sweep.cpp progress.cpp)
+add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp cmd_sweep.cpp cmd_movie.cpp progress.cpp)
 target_link_libraries(rbcflow PRIVATE rbcflow_app CLI11::CLI11)

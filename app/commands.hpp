@@ -51,6 +51,12 @@ struct ShapeOptions {
 };
 int shapeCommand(const ShapeOptions& o);
 
+struct MovieOptions {
+  std::string dir;  // a run's output folder
+  int fps = 0;      // 0: the run's render.fps
+};
+int movieCommand(const MovieOptions& o);
+
 struct SweepOptions {
   std::string study;
   std::string out;          // empty: out/<study file stem>; variation k goes to OUT/<name>

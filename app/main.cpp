@@ -1,5 +1,5 @@
 // rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
-// sweep.
+// sweep, movie.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -63,6 +63,12 @@ int main(int argc, char** argv) {
   c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
   c_sweep->add_option("--threads", sweep.threads, "OpenMP threads")->check(CLI::PositiveNumber);
 
+  MovieOptions movie;
+  auto* c_movie = cli.add_subcommand("movie", "Encode a run's PNG frames into OUT/movie.mp4 (ffmpeg)");
+  c_movie->add_option("outdir", movie.dir, "Output folder of a run")->required();
+  c_movie->add_option("--fps", movie.fps, "Frames per second (default: the run's render.fps)")
+      ->check(CLI::Range(1, 120));
+
   try {
     cli.parse(argc, argv);
     if (*c_run && run.scene.empty() && run.restart.empty())
@@ -80,6 +86,7 @@ int main(int argc, char** argv) {
     if (*c_keys) return keysCommand();
     if (*c_shape) return shapeCommand(shape);
     if (*c_sweep) return sweepCommand(sweep);
+    if (*c_movie) return movieCommand(movie);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

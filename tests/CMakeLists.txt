@@ -8,6 +8,7 @@ add_executable(rbcflow_tests
   test_h5_output.cpp
   test_kernel.cpp
   test_membrane.cpp
+  test_movie.cpp
   test_neighbors.cpp
   test_output.cpp
   test_readme.cpp

@@ -1,0 +1,52 @@
+#include "app/movie.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace rbcflow::app {
+
+namespace fs = std::filesystem;
+
+fs::path encodeMovie(const fs::path& dir, int fps) {
+  const fs::path frames = dir / "frames";
+  if (!fs::exists(frames / "frame_000000.png"))
+    throw std::runtime_error(frames.string() + ": no frames (frame_000000.png missing); render "
+                             "them with rbcflow run --frames or rbcflow render " + dir.string());
+  const fs::path movie = dir / "movie.mp4";
+  const std::string part = movie.string() + ".part";
+  // H.264 in yuv420p (what every player takes) needs even frame sizes: pad by one pixel if odd.
+  std::vector<std::string> args = {
+      "ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", std::to_string(fps),
+      "-i", (frames / "frame_%06d.png").string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+      "-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4", part};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int err = posix_spawnp(&pid, "ffmpeg", nullptr, nullptr, argv.data(), environ);
+  if (err == ENOENT)
+    throw std::runtime_error("ffmpeg: not found on PATH; install it (apt-get install ffmpeg) to "
+                             "encode " + movie.string());
+  if (err != 0) throw std::runtime_error(std::string("ffmpeg: cannot start (") + std::strerror(err) + ")");
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::error_code ec;
+    fs::remove(part, ec);
+    throw std::runtime_error("ffmpeg: failed to encode " + movie.string() + " from " +
+                             frames.string() + " (exit status " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  }
+  fs::rename(part, movie);
+  return movie;
+}
+
+}  // namespace rbcflow::app
