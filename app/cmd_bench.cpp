@@ -6,10 +6,13 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/run_output.hpp"
+#include "solver/scene_write.hpp"
 #include "solver/simulation.hpp"
 
 namespace rbcflow::app {
@@ -31,6 +34,43 @@ SceneSpec benchScene(int columns) {
   s.expected_speed = 0.1;
   s.end_time = 1.0;
   return s;
+}
+
+// The cost of output: the same `frames * every` steps from the same state, once without output
+// and once with a frame (diagnostics row, .vtp, fields.h5) every `every` steps handed to the
+// writer thread, which writes while the solver steps on; the wait for the last write counts.
+// Returns (time with) / (time without) - 1.
+nlohmann::json outputOverhead(int threads, int every, int frames) {
+  namespace fs = std::filesystem;
+  using clock = std::chrono::steady_clock;
+  SceneSpec spec = benchScene(256);
+  spec.h5_fields = true;
+  const std::string scene = writeSceneToml(spec);
+  const fs::path dir = fs::temp_directory_path() / ("rbcflow_bench_output_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Simulation sim(spec);
+  const DynamicState start = sim.dynamicState();
+
+  auto t0 = clock::now();
+  for (int s = 0; s < frames * every; ++s) sim.step();
+  const double without = std::chrono::duration<double>(clock::now() - t0).count();
+
+  sim.restore(start);
+  t0 = clock::now();
+  {
+    RunOutput out(dir, spec, scene, std::nullopt);
+    const std::uint64_t fp = sceneFingerprint(scene);
+    for (int s = 1; s <= frames * every; ++s) {
+      sim.step();
+      if (s % every == 0) out.frame(takeSnapshot(sim, fp));
+    }
+    out.close("complete");
+  }
+  const double with = std::chrono::duration<double>(clock::now() - t0).count();
+  fs::remove_all(dir);
+  return {{"case", "output"}, {"threads", threads}, {"every_steps", every}, {"frames", frames},
+          {"wall_without_s", without}, {"wall_with_s", with}, {"overhead", with / without - 1}};
 }
 
 double residentMiB() {
@@ -85,6 +125,15 @@ int benchCommand(const BenchOptions& o) {
         std::printf("  %-14s %8.4f s  %5.1f %%\n", st.name, st.seconds, 100 * st.seconds / wall);
     }
     std::fflush(stdout);
+
+    if (o.output_every > 0) {
+      const nlohmann::json out = outputOverhead(threads, o.output_every, 3);
+      if (o.json) std::printf("%s\n", out.dump().c_str());
+      else
+        std::printf("  output every %d steps (diagnostics, .vtp, fields.h5 on the writer thread): "
+                    "%+.1f %% run time\n", o.output_every, 100 * out["overhead"].get<double>());
+      std::fflush(stdout);
+    }
   }
 
   // Memory at 1x and 4x the particle count: the solver's own arrays (exact) and the resident

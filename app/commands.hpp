@@ -39,6 +39,7 @@ struct BenchOptions {
   bool json = false;
   int steps = 1000;
   std::vector<int> threads = {1, 2};
+  int output_every = 1000;  // steps between frames in the output-cost case; 0 = skip it
 };
 int benchCommand(const BenchOptions& o);
 

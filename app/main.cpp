@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
   c_bench->add_option("--steps", bench.steps, "Steps per measurement")->check(CLI::Range(10, 1000000));
   c_bench->add_option("--threads", bench.threads, "Thread counts to measure")
       ->check(CLI::PositiveNumber);
+  c_bench->add_option("--output-every", bench.output_every,
+                      "Steps between frames when measuring the cost of output (0: skip)")
+      ->check(CLI::Range(0, 1000000));
 
   auto* c_keys = cli.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
