@@ -136,11 +136,7 @@ int runCommand(const RunOptions& o) {
     std::fprintf(stderr, "%s: cannot create output folder (%s)\n", out.c_str(), ec.message().c_str());
     return kExitFailure;
   }
-  // A state file from an earlier failed run in this folder would look like this run's.
-  if (o.restart.empty() || !fs::equivalent(o.restart, out / "last_good.h5", ec))
-    fs::remove(out / "last_good.h5", ec);
   const std::string resolved = writeSceneToml(*spec);
-  writeText(out / "scene.resolved.toml", resolved);
 
   Simulation sim(*spec);
   std::optional<RunOutput::Resume> resume;
@@ -154,6 +150,11 @@ int runCommand(const RunOptions& o) {
     resume = RunOutput::Resume{sim.stepCount(), sim.time()};
   }
   RunOutput output(out, *spec, resolved, resume);
+  // Only now that the folder is known to be this scene's: a state file from an earlier failed
+  // run would look like this run's, and the resolved scene is this run's.
+  if (o.restart.empty() || !fs::equivalent(o.restart, out / "last_good.h5", ec))
+    fs::remove(out / "last_good.h5", ec);
+  writeText(out / "scene.resolved.toml", resolved);
   const std::uint64_t fingerprint = sceneFingerprint(resolved);
   std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
                ckpt ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,

@@ -1,22 +1,61 @@
 #include "app/run_output.hpp"
 
+#include <H5Cpp.h>
+
+#include <algorithm>
 #include <stdexcept>
+
+#include "solver/scene_params.hpp"
+#include "solver/scene_parse.hpp"
 
 namespace rbcflow::app {
 
 namespace fs = std::filesystem;
 
 namespace {
-DiagnosticsFile openDiagnostics(const fs::path& dir, const std::string& scene,
+
+// A restarted run may continue only the files of its own scene: every key that shapes the
+// particles (the table's rebuild keys) must be as the folder's diagnostics.h5 recorded it. Other
+// keys (the end time, stiffnesses, output) may change on a restart.
+void checkSameScene(const fs::path& diag, const SceneSpec& spec) {
+  if (!fs::exists(diag)) return;
+  std::string old_text;
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(diag.string(), H5F_ACC_RDONLY);
+    H5::Attribute a = f.openAttribute("scene");
+    a.read(a.getStrType(), old_text);
+  } catch (const H5::Exception&) {
+    throw std::runtime_error(diag.string() + ": not a diagnostics file of rbcflow (no scene "
+                             "attribute); continue into another folder with --out");
+  }
+  const ParseResult old = parseSceneString(old_text, diag.string());
+  if (!old.spec) throw std::runtime_error(diag.string() + ": its scene attribute does not parse");
+  for (const ParamInfo& p : sceneParams()) {
+    if (!p.needs_rebuild) continue;
+    const std::size_t n = std::max(paramElements(p, *old.spec), paramElements(p, spec));
+    for (std::size_t i = 0; i < n; ++i)
+      if (formatTomlValue(p.get(*old.spec, i)) != formatTomlValue(p.get(spec, i)) ||
+          paramElements(p, *old.spec) != paramElements(p, spec))
+        throw std::runtime_error(diag.string() + ": written by another scene (" + p.elementKey(i) +
+                                 " = " + formatTomlValue(p.get(*old.spec, i)) + " there, " +
+                                 formatTomlValue(p.get(spec, i)) +
+                                 " in the restart); continue into another folder with --out");
+  }
+}
+
+DiagnosticsFile openDiagnostics(const fs::path& dir, const SceneSpec& spec,
+                                const std::string& scene,
                                 const std::optional<RunOutput::Resume>& resume) {
   const std::string path = (dir / "diagnostics.h5").string();
+  if (resume) checkSameScene(path, spec);
   return resume ? DiagnosticsFile(path, scene, resume->step) : DiagnosticsFile(path, scene);
 }
 }  // namespace
 
 RunOutput::RunOutput(const fs::path& dir, const SceneSpec& spec, const std::string& scene,
                      std::optional<Resume> resume)
-    : dir_(dir), scene_(scene), diag_(openDiagnostics(dir, scene, resume)) {
+    : dir_(dir), scene_(scene), diag_(openDiagnostics(dir, spec, scene, resume)) {
   const std::vector<std::string> fields = splitFieldList(spec.fields);
   if (spec.vtk) {
     vtp_ = std::make_unique<render::VtpSeries>(dir, fields);

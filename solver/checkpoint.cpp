@@ -29,10 +29,12 @@ void writeText(H5::H5Object& obj, const char* name, const std::string& value) {
   obj.createAttribute(name, type, H5::DataSpace()).write(type, value.empty() ? " " : value);
 }
 
-void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols) {
+void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols,
+                const char* unit) {
   hsize_t dims[2] = {rows, cols};
   H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(cols > 1 ? 2 : 1, dims));
   if (rows > 0) d.write(data, H5::PredType::NATIVE_DOUBLE);
+  writeText(d, "unit", unit);
 }
 
 // Readers that name what is wrong.
@@ -111,22 +113,23 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     writeAttr(f, "last_dt", H5::PredType::NATIVE_DOUBLE, s.last_dt);
     writeAttr(f, "last_limit", H5::PredType::NATIVE_INT, static_cast<int>(s.last_limit));
     writeAttr(f, "vmax", H5::PredType::NATIVE_DOUBLE, s.vmax);
-    writeArray(f, "position", s.x.data()->data(), n, 2);
-    writeArray(f, "velocity", s.v.data()->data(), n, 2);
-    writeArray(f, "acceleration", s.a.data()->data(), n, 2);
-    writeArray(f, "v_eval", s.v_eval.data()->data(), n, 2);
-    writeArray(f, "x_at_build", s.x_at_build.data()->data(), n, 2);
-    writeArray(f, "density", s.rho.data(), n, 1);
-    writeArray(f, "pressure", s.p.data(), n, 1);
-    writeArray(f, "kappa", s.kappa.data(), n, 1);
+    writeArray(f, "position", s.x.data()->data(), n, 2, "m");
+    writeArray(f, "velocity", s.v.data()->data(), n, 2, "m/s");
+    writeArray(f, "acceleration", s.a.data()->data(), n, 2, "m/s^2");
+    writeArray(f, "v_eval", s.v_eval.data()->data(), n, 2, "m/s");
+    writeArray(f, "x_at_build", s.x_at_build.data()->data(), n, 2, "m");
+    writeArray(f, "density", s.rho.data(), n, 1, "kg/m^3");
+    writeArray(f, "pressure", s.p.data(), n, 1, "Pa");
+    writeArray(f, "kappa", s.kappa.data(), n, 1, "-");
     std::vector<double> energy;
     for (const MembraneEnergy& e : s.cell_energy) energy.insert(energy.end(), {e.stretch, e.bend, e.area});
-    writeArray(f, "cell_energy", energy.data(), s.cell_energy.size(), 3);
+    writeArray(f, "cell_energy", energy.data(), s.cell_energy.size(), 3, "J/m");
     std::vector<std::uint8_t> kind(n);
     for (hsize_t i = 0; i < n; ++i) kind[i] = static_cast<std::uint8_t>(c.kind[i]);
     hsize_t dims[1] = {n};
-    f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims))
-        .write(kind.data(), H5::PredType::NATIVE_UINT8);
+    H5::DataSet kd = f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
+    kd.write(kind.data(), H5::PredType::NATIVE_UINT8);
+    writeText(kd, "description", "0 plasma, 1 cytoplasm, 2 membrane, 3 wall");
     f.flush(H5F_SCOPE_GLOBAL);
     const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
     if (size <= 0) throw H5::FileIException("H5Fget_file_image", "no file image");

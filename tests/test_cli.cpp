@@ -238,3 +238,20 @@ TEST(Cli, FullDiskStopsTheRunAndLeavesValidFiles) {
     EXPECT_FALSE(fs::exists(out / "diagnostics.h5"));
   }
 }
+
+// Output issue item 8: a restart does not continue the files of another scene's folder.
+TEST(Cli, RestartIntoAnotherScenesFolderIsRefused) {
+  const fs::path a = scratch("scene_a"), b = scratch("scene_b");
+  ASSERT_EQ(run("run " + kScenes + "couette.toml --set time.end=0.03 --out " + a.string()), 0);
+  ASSERT_EQ(run("run " + kScenes + "poiseuille.toml --set time.end=0.03 --set domain.length=5e-4 --out " + b.string()), 0);
+  const fs::path log = scratch("scene_log") / "log";
+  const std::string b_scene = text(b / "scene.resolved.toml");
+  EXPECT_EQ(exitCode(start({"run", "--restart", (a / "checkpoint.h5").string(), "--set",
+                            "time.end=0.06", "--out", b.string()}, log)), 1);
+  EXPECT_NE(text(log).find("written by another scene"), std::string::npos) << text(log);
+  // The other run's files are untouched.
+  EXPECT_EQ(rootAttribute(b / "diagnostics.h5", "status"), "complete");
+  EXPECT_EQ(text(b / "scene.resolved.toml"), b_scene);
+  // Its own folder continues, with a later end time.
+  EXPECT_EQ(run("run --restart " + (a / "checkpoint.h5").string() + " --set time.end=0.06"), 0);
+}
