@@ -26,18 +26,19 @@ const FieldInfo* findParticleField(std::string_view name) {
 
 std::vector<double> fieldValues(const FrameSnapshot& s, std::string_view name) {
   const std::size_t n = s.size();
-  std::vector<double> out;
-  out.reserve(name == "velocity" ? 2 * n : n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (name == "kind") out.push_back(double(static_cast<int>(s.kind[i])));
-    else if (name == "cell") out.push_back(double(s.cell[i]));
-    else if (name == "velocity") { out.push_back(s.v[i].x()); out.push_back(s.v[i].y()); }
-    else if (name == "speed") out.push_back(s.v[i].norm());
-    else if (name == "pressure") out.push_back(s.p[i]);
-    else if (name == "density") out.push_back(s.rho[i]);
-    else if (name == "density_deviation") out.push_back(s.rho[i] / s.rho0[i] - 1.0);
-    else throw std::invalid_argument("unknown particle field '" + std::string(name) + "'");
-  }
+  std::vector<double> out(name == "velocity" ? 2 * n : n);
+  auto each = [&](auto value) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = value(i);
+  };
+  if (name == "kind") each([&](std::size_t i) { return double(static_cast<int>(s.kind[i])); });
+  else if (name == "cell") each([&](std::size_t i) { return double(s.cell[i]); });
+  else if (name == "speed") each([&](std::size_t i) { return s.v[i].norm(); });
+  else if (name == "pressure") each([&](std::size_t i) { return s.p[i]; });
+  else if (name == "density") each([&](std::size_t i) { return s.rho[i]; });
+  else if (name == "density_deviation") each([&](std::size_t i) { return s.rho[i] / s.rho0[i] - 1.0; });
+  else if (name == "velocity")
+    for (std::size_t i = 0; i < n; ++i) out[2 * i] = s.v[i].x(), out[2 * i + 1] = s.v[i].y();
+  else throw std::invalid_argument("unknown particle field '" + std::string(name) + "'");
   return out;
 }
 

@@ -231,3 +231,33 @@ TEST(VtpSeries, FrameOfAnotherSceneIsRefused) {
   EXPECT_THROW(series.write(takeSnapshot(sim, 2)), std::runtime_error);
   EXPECT_EQ(series.frames(), 1u);
 }
+
+// The field table: every field yields its components per particle, in particle order.
+TEST(ParticleFields, EveryFieldHasItsComponentsPerParticle) {
+  Simulation sim(drivenCell());
+  sim.step();
+  const FrameSnapshot s = takeSnapshot(sim, 0);
+  for (const FieldInfo& f : particleFields())
+    EXPECT_EQ(fieldValues(s, f.name).size(), s.size() * f.components) << f.name;
+  const std::vector<double> dev = fieldValues(s, "density_deviation");
+  EXPECT_EQ(dev[3], s.rho[3] / s.rho0[3] - 1.0);
+  EXPECT_THROW(fieldValues(s, "vorticity"), std::invalid_argument);
+  EXPECT_EQ(splitFieldList(" velocity,pressure , ,density"),
+            (std::vector<std::string>{"velocity", "pressure", "density"}));
+}
+
+// The snapshot's membrane ring is contiguous even when the cell straddles the periodic seam.
+TEST(Snapshot, MembraneRingIsContiguousAcrossThePeriodicSeam) {
+  SceneSpec spec = drivenCell();
+  spec.cells[0].center = {0.5e-6, 3.5e-6};  // the ring crosses x = 0
+  Simulation sim(spec);
+  const FrameSnapshot s = takeSnapshot(sim, 0);
+  ASSERT_EQ(s.membranes.size(), 1u);
+  const auto& ring = s.membranes[0].x;
+  double longest = 0;
+  for (std::size_t k = 0; k < ring.size(); ++k)
+    longest = std::max(longest, (ring[(k + 1) % ring.size()] - ring[k]).norm());
+  // Springs are about 2 pi r_c / 88 = 0.14 um long; a jump across the box would be ~10 um.
+  EXPECT_LT(longest, 0.5e-6);
+  EXPECT_EQ(s.walls.size(), 2u);
+}

@@ -1321,4 +1321,25 @@ TEST(SceneReference, ListsEveryKeyWithItsUnit) {
 }
 
 }  // namespace
+TEST(SceneCheck, UnknownOutputFieldIsRejectedWithTheKnownOnes) {
+  const SceneError e = onlyCheckError(checkErrors("[output]\nfields = \"velocity, presure\"\n"));
+  EXPECT_EQ(e.key, "output.fields");
+  EXPECT_NE(e.format().find("unknown field 'presure' (known: kind, cell, velocity, speed, "
+                            "pressure, density, density_deviation)"),
+            std::string::npos)
+      << e.format();
+}
+
+TEST(SceneCheck, ColourByAVectorFieldIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors("[render]\ncolor_by = \"velocity\"\n"));
+  EXPECT_EQ(e.key, "render.color_by");
+  EXPECT_NE(e.reason.find("not a scalar particle field"), std::string::npos) << e.reason;
+}
+
+TEST(SceneCheck, MovieWithoutFramesIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors("[render]\nmovie = true\n"));
+  EXPECT_EQ(e.key, "render.movie");
+  EXPECT_NE(e.reason.find("set render.frames = true"), std::string::npos) << e.reason;
+}
+
 }  // namespace rbcflow
