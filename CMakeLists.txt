@@ -24,7 +24,7 @@ find_package(Threads REQUIRED)
 # come from an EGL context of our own (render/offscreen.cpp).
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingOpenGL2
   RenderingCore ChartsCore ViewsContext2D RenderingContextOpenGL2 RenderingFreeType
-  InteractionStyle)
+  InteractionStyle RenderingAnnotation)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 
 add_compile_options(-Wall -Wextra)

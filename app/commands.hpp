@@ -56,4 +56,14 @@ struct SweepOptions {
 };
 int sweepCommand(const SweepOptions& o);
 
+struct RenderOptions {
+  std::string out;       // a run's output folder holding series.pvd
+  int frame = -1;        // index in the series; -1: every frame
+  std::string color_by;  // "": phase colours; else a particle field
+  int width = 1280;      // [px]
+  int height = 0;        // [px]; 0: from the domain aspect
+};
+// Exit 2 for a bad argument (folder, --frame, --color-by), 1 for a missing or damaged file.
+int renderCommand(const RenderOptions& o);
+
 }  // namespace rbcflow::app

@@ -1,5 +1,5 @@
 // rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
-// sweep.
+// sweep, render, plot.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -58,6 +58,19 @@ int main(int argc, char** argv) {
   c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
   c_sweep->add_option("--threads", sweep.threads, "OpenMP threads")->check(CLI::PositiveNumber);
 
+  RenderOptions rend;
+  auto* c_render = cli.add_subcommand(
+      "render", "Render PNG frames (OUTDIR/frames/frame_NNNNNN.png) from OUTDIR/series.pvd");
+  c_render->add_option("outdir", rend.out, "Output folder of a run")->required();
+  c_render->add_option("--frame", rend.frame, "Only frame N of the series (counted from 0)")
+      ->check(CLI::NonNegativeNumber);
+  c_render->add_option("--color-by", rend.color_by,
+                       "Colour the fluid by a particle field (pressure, speed, ...)");
+  c_render->add_option("--width", rend.width, "Image width [px] (default 1280)")
+      ->check(CLI::Range(64, 8192));
+  c_render->add_option("--height", rend.height, "Image height [px] (default: domain aspect)")
+      ->check(CLI::Range(32, 8192));
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +86,7 @@ int main(int argc, char** argv) {
     if (*c_keys) return keysCommand();
     if (*c_shape) return shapeCommand(shape);
     if (*c_sweep) return sweepCommand(sweep);
+    if (*c_render) return renderCommand(rend);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

@@ -3,6 +3,7 @@ add_library(rbcflow_render
   polydata.cpp
   vtp_series.cpp
   offscreen.cpp
+  frame_renderer.cpp
 )
 target_include_directories(rbcflow_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_render PUBLIC rbcflow_solver ${VTK_LIBRARIES} OpenGL::EGL)

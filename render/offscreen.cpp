@@ -115,7 +115,7 @@ OffscreenContext::OffscreenContext() {
   window->SetOwnContext(false);
   window->SetOffScreenRendering(true);
   window->SetReadyForRendering(true);
-  window->SetMultiSamples(0);
+  window->SetMultiSamples(8);
   window->InitializeFromCurrentContext();
   if (const std::string error = window->initError(); !error.empty()) {
     window = nullptr;

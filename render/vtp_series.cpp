@@ -1,10 +1,14 @@
 // ParaView .vtp/.pvd series (see vtp_series.hpp).
 #include "render/vtp_series.hpp"
 
+#include <vtkCallbackCommand.h>
+#include <vtkExecutive.h>
 #include <vtkPolyData.h>
+#include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -65,7 +69,7 @@ void VtpSeries::writeIndex() const {
          "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
          "  <Collection>\n";
     char line[256];
-    for (const Entry& e : entries_) {
+    for (const SeriesEntry& e : entries_) {
       std::snprintf(line, sizeof line, "    <DataSet timestep=\"%.17g\" part=\"0\" file=\"%s\"/>\n",
                     e.t, e.file.c_str());
       f << line;
@@ -80,19 +84,51 @@ void VtpSeries::writeIndex() const {
 }
 
 std::size_t VtpSeries::resumeBefore(double t) {
-  std::ifstream f(index_);
   entries_.clear();
-  if (!f) return 0;
-  // Only the lines this class writes: <DataSet timestep="..." part="0" file="..."/>.
+  for (const SeriesEntry& e : readSeriesIndex(index_).value_or(std::vector<SeriesEntry>{}))
+    if (e.t < t) entries_.push_back(e);
+  return entries_.size();
+}
+
+std::optional<std::vector<SeriesEntry>> readSeriesIndex(const fs::path& index) {
+  std::ifstream f(index);
+  if (!f) return std::nullopt;
+  // Only the lines VtpSeries writes: <DataSet timestep="..." part="0" file="..."/>.
   const std::regex entry(R"re(<DataSet timestep="([^"]+)" part="0" file="([^"]+)"/>)re");
+  std::vector<SeriesEntry> entries;
   std::string line;
   while (std::getline(f, line)) {
     std::smatch m;
     if (!std::regex_search(line, m, entry)) continue;
-    const double te = std::stod(m[1].str());
-    if (te < t) entries_.push_back({te, m[2].str()});
+    char* end = nullptr;
+    const double te = std::strtod(m[1].str().c_str(), &end);
+    if (end && *end == '\0') entries.push_back({te, m[2].str()});
   }
-  return entries_.size();
+  return entries;
+}
+
+vtkSmartPointer<vtkPolyData> readFrameFile(const fs::path& vtp) {
+  std::error_code ec;
+  if (!fs::is_regular_file(vtp, ec)) throw std::runtime_error(vtp.string() + ": frame file missing");
+  // VTK reports a damaged file through ErrorEvent; it is caught here instead of printed.
+  auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+  bool failed = false;
+  auto on_error = vtkSmartPointer<vtkCallbackCommand>::New();
+  on_error->SetClientData(&failed);
+  on_error->SetCallback([](vtkObject*, unsigned long, void* flag, void*) {
+    *static_cast<bool*>(flag) = true;
+  });
+  reader->AddObserver(vtkCommand::ErrorEvent, on_error);
+  reader->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, on_error);
+  reader->SetFileName(vtp.c_str());
+  reader->Update();
+  vtkPolyData* pd = reader->GetOutput();
+  FrameView view;
+  std::string error;
+  if (failed || reader->GetErrorCode() != 0 || !pd || pd->GetNumberOfPoints() == 0)
+    throw std::runtime_error(vtp.string() + ": cannot read frame (damaged or not a .vtp file)");
+  if (!readFrameView(pd, view, error)) throw std::runtime_error(vtp.string() + ": " + error);
+  return pd;
 }
 
 }  // namespace rbcflow::render

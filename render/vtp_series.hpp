@@ -5,12 +5,31 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <vtkSmartPointer.h>
+
 #include "solver/snapshot.hpp"
 
+class vtkPolyData;
+
 namespace rbcflow::render {
+
+// One frame listed in a series index.
+struct SeriesEntry {
+  double t;          // physical time [s]
+  std::string file;  // relative to the index
+};
+
+// The frames listed in a series.pvd written by VtpSeries, in order (other lines are ignored);
+// nullopt if the index cannot be opened.
+std::optional<std::vector<SeriesEntry>> readSeriesIndex(const std::filesystem::path& index);
+
+// Read one frame file written by VtpSeries. Throws std::runtime_error naming the file when it is
+// missing, unreadable or not an rbcflow frame.
+vtkSmartPointer<vtkPolyData> readFrameFile(const std::filesystem::path& vtp);
 
 class VtpSeries {
  public:
@@ -30,15 +49,11 @@ class VtpSeries {
   std::size_t frames() const { return entries_.size(); }
 
  private:
-  struct Entry {
-    double t;
-    std::string file;  // relative to the index
-  };
   void writeIndex() const;
 
   std::filesystem::path dir_, index_;
   std::vector<std::string> fields_;
-  std::vector<Entry> entries_;
+  std::vector<SeriesEntry> entries_;
   std::uint64_t fingerprint_ = 0;
   bool have_fingerprint_ = false;
 };

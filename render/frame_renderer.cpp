@@ -1,0 +1,458 @@
+// The fixed look of a frame (see frame_renderer.hpp).
+#include "render/frame_renderer.hpp"
+
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkImageData.h>
+#include <vtkLookupTable.h>
+#include <vtkPNGWriter.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkPolyDataMapper2D.h>
+#include <vtkProperty.h>
+#include <vtkProperty2D.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <vector>
+
+#include "render/polydata.hpp"
+#include "solver/snapshot.hpp"
+
+namespace rbcflow::render {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Colours of the look (RGB in [0, 1]).
+constexpr double kBackground[3] = {1.0, 1.0, 1.0};
+constexpr double kPlasma[3] = {0.70, 0.77, 0.86};     // pale blue-grey
+constexpr double kCytoplasm[3] = {0.95, 0.71, 0.74};  // pale rose
+constexpr double kWall[3] = {0.45, 0.45, 0.45};
+constexpr double kText[3] = {0.10, 0.10, 0.10};
+constexpr double kTextMuted[3] = {0.45, 0.45, 0.45};
+
+// Matplotlib's viridis at 0, 0.1, ..., 1 (perceptually uniform, legible in grey).
+constexpr double kViridis[11][3] = {
+    {0.267, 0.005, 0.329}, {0.283, 0.141, 0.458}, {0.254, 0.265, 0.530}, {0.207, 0.372, 0.553},
+    {0.164, 0.471, 0.558}, {0.128, 0.567, 0.551}, {0.135, 0.659, 0.518}, {0.267, 0.749, 0.441},
+    {0.478, 0.821, 0.318}, {0.741, 0.873, 0.150}, {0.993, 0.906, 0.144}};
+
+// Layout in pixels at the reference width of 1280 px; everything scales with the width.
+constexpr double kRefWidth = 1280;
+constexpr double kPad = 12;          // around the framed region
+constexpr double kStrip = 40;        // label strip below the channel, phase colours
+constexpr double kStripBar = 64;     // label strip with a colour bar
+constexpr double kFont = 17;         // label font size
+constexpr double kLineWidth = 3.5;   // membranes and walls
+constexpr double kPointFraction = 0.85;  // particle diameter / particle spacing
+
+unsigned char byte(double c) { return static_cast<unsigned char>(std::lround(255 * c)); }
+
+vtkSmartPointer<vtkUnsignedCharArray> rgbArray() {
+  auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  a->SetNumberOfComponents(3);
+  a->SetName("rgb");
+  return a;
+}
+
+void insertColor(vtkUnsignedCharArray* a, const double* c) {
+  a->InsertNextTypedTuple(std::array<unsigned char, 3>{byte(c[0]), byte(c[1]), byte(c[2])}.data());
+}
+
+// A flat-coloured actor for `pd`, drawn with colours from its scalars (or `color` without).
+vtkSmartPointer<vtkActor> flatActor(vtkPolyData* pd, const double* color) {
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(pd);
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->LightingOff();
+  if (color) actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+  return actor;
+}
+
+// A text label at display position (x, y) of its renderer.
+vtkSmartPointer<vtkTextActor> label(const std::string& text, double x, double y, double size,
+                                    const double* color, bool right_aligned = false) {
+  auto t = vtkSmartPointer<vtkTextActor>::New();
+  t->SetInput(text.c_str());
+  t->SetDisplayPosition(int(std::lround(x)), int(std::lround(y)));
+  vtkTextProperty* p = t->GetTextProperty();
+  p->SetFontFamilyToArial();
+  p->SetFontSize(int(std::lround(size)));
+  p->SetColor(color[0], color[1], color[2]);
+  p->SetVerticalJustificationToCentered();
+  if (right_aligned) p->SetJustificationToRight();
+  return t;
+}
+
+// The longest of 1, 2, 5, 10, 20, 50 µm that is at most `max_um`.
+double scaleBarMicrons(double max_um) {
+  double best = 1;
+  for (double v : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0})
+    if (v <= max_um) best = v;
+  return best;
+}
+
+// Values of point array `name` on the points `ids` (vectors as their norm).
+std::vector<double> pointValues(vtkDataArray* a, const std::vector<vtkIdType>& ids) {
+  std::vector<double> v;
+  v.reserve(ids.size());
+  for (vtkIdType id : ids) {
+    double norm2 = 0;
+    for (int c = 0; c < a->GetNumberOfComponents(); ++c) {
+      const double x = a->GetComponent(id, c);
+      norm2 += x * x;
+    }
+    v.push_back(a->GetNumberOfComponents() == 1 ? a->GetComponent(id, 0) : std::sqrt(norm2));
+  }
+  return v;
+}
+
+// The 1st to 99th percentile of `v`, so that a few extreme particles do not wash out the map;
+// widened around a constant field.
+std::pair<double, double> robustRange(std::vector<double> v) {
+  if (v.empty()) return {0, 1};
+  std::sort(v.begin(), v.end());
+  double lo = v[std::size_t(0.01 * double(v.size() - 1))];
+  double hi = v[std::size_t(0.99 * double(v.size() - 1))];
+  if (!(hi > lo)) {
+    const double w = std::max(std::abs(lo), 1e-30) * 1e-3;
+    lo -= w;
+    hi += w;
+  }
+  return {lo, hi};
+}
+
+vtkSmartPointer<vtkLookupTable> viridis(double lo, double hi) {
+  auto lut = vtkSmartPointer<vtkLookupTable>::New();
+  lut->SetNumberOfTableValues(256);
+  lut->SetRange(lo, hi);
+  for (int i = 0; i < 256; ++i) {
+    const double s = 10.0 * i / 255.0;
+    const int k = std::min(int(s), 9);
+    const double f = s - k;
+    lut->SetTableValue(i, kViridis[k][0] + f * (kViridis[k + 1][0] - kViridis[k][0]),
+                       kViridis[k][1] + f * (kViridis[k + 1][1] - kViridis[k][1]),
+                       kViridis[k][2] + f * (kViridis[k + 1][2] - kViridis[k][2]), 1.0);
+  }
+  return lut;
+}
+
+// "t = 0.120 ms" (µs below 0.1 ms would need more digits than a label should carry).
+std::string timeLabel(double t) {
+  char s[64];
+  std::snprintf(s, sizeof s, "t = %.3f ms", t * 1e3);
+  return s;
+}
+
+}  // namespace
+
+std::string checkColorBy(const std::string& name) {
+  const FieldInfo* f = findParticleField(name);
+  if (f && name != "kind" && name != "cell") return "";
+  std::string names;
+  for (const FieldInfo& g : particleFields())
+    if (g.name != "kind" && g.name != "cell") names += (names.empty() ? "" : ", ") + std::string(g.name);
+  return "unknown colour field '" + name + "' (one of: " + names + ")";
+}
+
+FrameRenderer::FrameRenderer(OffscreenContext& context)
+    : context_(context),
+      scene_(vtkSmartPointer<vtkRenderer>::New()),
+      strip_(vtkSmartPointer<vtkRenderer>::New()) {
+  // Two renderers: the channel above, the label strip below; both on the same background.
+  for (vtkRenderer* r : {scene_.Get(), strip_.Get()}) {
+    r->SetBackground(kBackground[0], kBackground[1], kBackground[2]);
+    context_.window()->AddRenderer(r);
+  }
+  scene_->GetActiveCamera()->ParallelProjectionOn();
+}
+
+FrameRenderer::~FrameRenderer() {
+  context_.window()->RemoveRenderer(scene_);
+  context_.window()->RemoveRenderer(strip_);
+}
+
+vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const FrameStyle& style) {
+  // The frame's field data and arrays; the style against them.
+  FrameView view;
+  std::string error;
+  if (!readFrameView(frame, view, error)) throw std::invalid_argument(error);
+  vtkDataArray* kind = frame->GetPointData()->GetArray("kind");
+  vtkDataArray* part = frame->GetCellData()->GetArray("part");
+  vtkDataArray* ring_cell = frame->GetCellData()->GetArray("cell");
+  if (!kind || !part || !ring_cell)
+    throw std::invalid_argument("frame lacks the arrays 'kind', 'part' or 'cell' (not an rbcflow frame)");
+  if (style.width < 64 || style.width > 8192 || (style.height != 0 && (style.height < 32 || style.height > 8192)))
+    throw std::invalid_argument("image size " + std::to_string(style.width) + " x " +
+                                std::to_string(style.height) + " px out of range (64..8192)");
+  vtkDataArray* field = nullptr;
+  if (!style.color_by.empty()) {
+    if (const std::string e = checkColorBy(style.color_by); !e.empty()) throw std::invalid_argument(e);
+    field = frame->GetPointData()->GetArray(style.color_by.c_str());
+    if (!field)
+      throw std::invalid_argument("frame has no point array '" + style.color_by +
+                                  "' (the run did not write that field)");
+  }
+
+  // Layout: the framed region fits the channel renderer with a pad; the strip sits below it.
+  const double k = style.width / kRefWidth;
+  const double pad = kPad * k, strip = std::round((field ? kStripBar : kStrip) * k);
+  const bool window_x = style.x_min < style.x_max;
+  const double x0 = window_x ? style.x_min : 0, x1 = window_x ? style.x_max : view.length;
+  const double y0 = 0, y1 = view.height;
+  const int width = style.width;
+  const int height = style.height != 0 ? style.height
+                                       : int(std::lround((width - 2 * pad) * (y1 - y0) / (x1 - x0) +
+                                                         2 * pad + strip));
+  const double scene_h = height - strip;
+  if (scene_h < 16) throw std::invalid_argument("image height " + std::to_string(height) + " px leaves no room for the channel");
+  const double m_per_px = std::max((x1 - x0) / (width - 2 * pad), (y1 - y0) / (scene_h - 2 * pad));
+
+  // Sort the frame's cells into layers: fluid particles, membranes (with their cell), walls.
+  std::vector<vtkIdType> fluid_ids;
+  std::vector<std::pair<int, std::vector<vtkIdType>>> rings;
+  std::vector<std::vector<vtkIdType>> walls;
+  vtkIdType cell_id = 0;
+  for (vtkCellArray* cells : {frame->GetVerts(), frame->GetLines()}) {
+    vtkIdType npts;
+    const vtkIdType* pts;
+    for (cells->InitTraversal(); cells->GetNextCell(npts, pts); ++cell_id) {
+      const int p = int(part->GetComponent(cell_id, 0));
+      if (p == 0 && npts == 1) {
+        const int kd = int(kind->GetComponent(pts[0], 0));
+        if (kd == int(Kind::Plasma) || kd == int(Kind::Cytoplasm)) fluid_ids.push_back(pts[0]);
+      } else if (p == 1) {
+        rings.push_back({int(ring_cell->GetComponent(cell_id, 0)), {pts, pts + npts}});
+      } else if (p == 2) {
+        walls.push_back({pts, pts + npts});
+      }
+    }
+  }
+
+  // Depths keep the layers in order under the parallel camera: fluid, walls, membranes on top.
+  const double dz = 0.01 * (y1 - y0);
+
+  // Fluid particles: phase colours, or the field through viridis.
+  auto fluid = vtkSmartPointer<vtkPolyData>::New();
+  auto fluid_pts = vtkSmartPointer<vtkPoints>::New();
+  auto fluid_verts = vtkSmartPointer<vtkCellArray>::New();
+  for (vtkIdType id : fluid_ids) {
+    double x[3];
+    frame->GetPoint(id, x);
+    const vtkIdType n = fluid_pts->InsertNextPoint(x[0], x[1], 0.0);
+    fluid_verts->InsertNextCell(1, &n);
+  }
+  fluid->SetPoints(fluid_pts);
+  fluid->SetVerts(fluid_verts);
+  auto fluid_actor = flatActor(fluid, nullptr);
+  auto* fluid_mapper = vtkPolyDataMapper::SafeDownCast(fluid_actor->GetMapper());
+  vtkSmartPointer<vtkLookupTable> lut;
+  if (field) {
+    const std::vector<double> values = pointValues(field, fluid_ids);
+    auto scalars = vtkSmartPointer<vtkDoubleArray>::New();
+    scalars->SetName(style.color_by.c_str());
+    for (double v : values) scalars->InsertNextValue(v);
+    fluid->GetPointData()->SetScalars(scalars);
+    const auto [lo, hi] = robustRange(values);
+    lut = viridis(lo, hi);
+    fluid_mapper->SetLookupTable(lut);
+    fluid_mapper->SetScalarRange(lo, hi);
+    fluid_mapper->SetColorModeToMapScalars();
+  } else {
+    auto rgb = rgbArray();
+    for (vtkIdType id : fluid_ids)
+      insertColor(rgb, int(kind->GetComponent(id, 0)) == int(Kind::Cytoplasm) ? kCytoplasm : kPlasma);
+    fluid->GetPointData()->SetScalars(rgb);
+    fluid_mapper->SetColorModeToDirectScalars();
+  }
+  fluid_mapper->ScalarVisibilityOn();
+  fluid_mapper->SetScalarModeToUsePointData();
+  fluid_actor->GetProperty()->SetRenderPointsAsSpheres(true);
+  fluid_actor->GetProperty()->SetPointSize(
+      float(std::clamp(kPointFraction * view.dx / m_per_px, 1.5, 12.0)));
+
+  // Membranes: closed rings in their cell's colour; a ring across the periodic seam is drawn
+  // again one period over, so both halves show.
+  auto membranes = vtkSmartPointer<vtkPolyData>::New();
+  auto ring_pts = vtkSmartPointer<vtkPoints>::New();
+  auto ring_lines = vtkSmartPointer<vtkCellArray>::New();
+  auto ring_rgb = rgbArray();
+  for (const auto& [c, ids] : rings) {
+    double lo = 1e300, hi = -1e300;
+    for (vtkIdType id : ids) {
+      lo = std::min(lo, frame->GetPoint(id)[0]);
+      hi = std::max(hi, frame->GetPoint(id)[0]);
+    }
+    std::vector<double> shifts = {0.0};
+    if (lo < 0) shifts.push_back(view.length);
+    if (hi > view.length) shifts.push_back(-view.length);
+    for (double shift : shifts) {
+      std::vector<vtkIdType> line;
+      for (vtkIdType id : ids) {
+        const double* x = frame->GetPoint(id);
+        line.push_back(ring_pts->InsertNextPoint(x[0] + shift, x[1], 2 * dz));
+      }
+      ring_lines->InsertNextCell(vtkIdType(line.size()), line.data());
+      insertColor(ring_rgb, kCellPalette[std::size_t(std::max(c, 0)) % kCellPalette.size()].data());
+    }
+  }
+  membranes->SetPoints(ring_pts);
+  membranes->SetLines(ring_lines);
+  membranes->GetCellData()->SetScalars(ring_rgb);
+  auto membrane_actor = flatActor(membranes, nullptr);
+  auto* membrane_mapper = vtkPolyDataMapper::SafeDownCast(membrane_actor->GetMapper());
+  membrane_mapper->ScalarVisibilityOn();
+  membrane_mapper->SetScalarModeToUseCellData();
+  membrane_mapper->SetColorModeToDirectScalars();
+  membrane_actor->GetProperty()->SetLineWidth(float(kLineWidth * k));
+
+  // Walls: grey polylines.
+  auto wall_pd = vtkSmartPointer<vtkPolyData>::New();
+  auto wall_pts = vtkSmartPointer<vtkPoints>::New();
+  auto wall_lines = vtkSmartPointer<vtkCellArray>::New();
+  for (const auto& ids : walls) {
+    std::vector<vtkIdType> line;
+    for (vtkIdType id : ids) {
+      const double* x = frame->GetPoint(id);
+      line.push_back(wall_pts->InsertNextPoint(x[0], x[1], dz));
+    }
+    wall_lines->InsertNextCell(vtkIdType(line.size()), line.data());
+  }
+  wall_pd->SetPoints(wall_pts);
+  wall_pd->SetLines(wall_lines);
+  auto wall_actor = flatActor(wall_pd, kWall);
+  wall_actor->GetProperty()->SetLineWidth(float(kLineWidth * k));
+
+  // The channel renderer: the framed region centred, a parallel camera looking down -z.
+  vtkRenderWindow* window = context_.window();
+  window->SetSize(width, height);
+  scene_->SetViewport(0, strip / height, 1, 1);
+  strip_->SetViewport(0, 0, 1, strip / height);
+  scene_->RemoveAllViewProps();
+  strip_->RemoveAllViewProps();
+  scene_->AddActor(fluid_actor);
+  scene_->AddActor(wall_actor);
+  scene_->AddActor(membrane_actor);
+  vtkCamera* camera = scene_->GetActiveCamera();
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  camera->SetFocalPoint(cx, cy, 0);
+  camera->SetPosition(cx, cy, 10 * (y1 - y0));
+  camera->SetViewUp(0, 1, 0);
+  camera->SetParallelScale(0.5 * scene_h * m_per_px);
+  camera->SetClippingRange(5 * (y1 - y0), 15 * (y1 - y0));
+
+  // The strip: time and scene on the left, the scale bar on the right, the colour bar between.
+  const double font = std::max(10.0, kFont * k), mid = 0.5 * strip;
+  strip_->AddActor2D(label(timeLabel(view.t), pad, mid, font, kText));
+  strip_->AddActor2D(label(view.scene_name + "   step " + std::to_string(view.step),
+                           pad + 8.5 * font, mid, 0.8 * font, kTextMuted));
+  const double bar_um = scaleBarMicrons(0.15 * (x1 - x0) * 1e6);
+  const double bar_px = bar_um * 1e-6 / m_per_px, bar_x1 = width - pad, bar_x0 = bar_x1 - bar_px;
+  const double bar_y = mid - 0.35 * font;
+  {
+    auto pts = vtkSmartPointer<vtkPoints>::New();
+    const double tick = 0.3 * font;
+    for (const auto& [x, y] : std::initializer_list<std::pair<double, double>>{
+             {bar_x0, bar_y + tick}, {bar_x0, bar_y}, {bar_x1, bar_y}, {bar_x1, bar_y + tick}})
+      pts->InsertNextPoint(x, y, 0);
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    const vtkIdType ids[4] = {0, 1, 2, 3};
+    lines->InsertNextCell(4, ids);
+    auto pd = vtkSmartPointer<vtkPolyData>::New();
+    pd->SetPoints(pts);
+    pd->SetLines(lines);
+    auto mapper = vtkSmartPointer<vtkPolyDataMapper2D>::New();
+    mapper->SetInputData(pd);
+    auto bar = vtkSmartPointer<vtkActor2D>::New();
+    bar->SetMapper(mapper);
+    bar->GetProperty()->SetColor(kText[0], kText[1], kText[2]);
+    bar->GetProperty()->SetLineWidth(float(2 * k));
+    strip_->AddActor2D(bar);
+    char text[32];
+    std::snprintf(text, sizeof text, "%g \xC2\xB5m", bar_um);
+    auto t = label(text, 0.5 * (bar_x0 + bar_x1), bar_y + 0.85 * font, 0.9 * font, kText);
+    t->GetTextProperty()->SetJustificationToCentered();
+    strip_->AddActor2D(t);
+  }
+  if (field) {
+    auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+    bar->SetLookupTable(lut);
+    bar->SetOrientationToHorizontal();
+    const FieldInfo& info = *findParticleField(style.color_by);
+    const std::string title = style.color_by + " [" + std::string(info.unit) + "]";
+    bar->SetTitle(title.c_str());
+    bar->SetNumberOfLabels(5);
+    bar->SetLabelFormat("%.3g");
+    bar->UnconstrainedFontSizeOn();
+    bar->SetTextPositionToPrecedeScalarBar();
+    for (vtkTextProperty* p : {bar->GetTitleTextProperty(), bar->GetLabelTextProperty()}) {
+      p->SetFontFamilyToArial();
+      p->SetColor(kText[0], kText[1], kText[2]);
+      p->BoldOff();
+      p->ItalicOff();
+      p->ShadowOff();
+      p->SetFontSize(int(std::lround(0.8 * font)));
+    }
+    bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar->GetPositionCoordinate()->SetValue(0.42, 0.02);
+    bar->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar->GetPosition2Coordinate()->SetValue(0.3, 0.96);
+    strip_->AddActor2D(bar);
+  }
+
+  // Render and read the picture back.
+  window->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->DeepCopy(grab->GetOutput());
+  return image;
+}
+
+void FrameRenderer::writePng(vtkPolyData* frame, const FrameStyle& style, const fs::path& png) {
+  writePngAtomically(render(frame, style), png);
+}
+
+void writePngAtomically(vtkImageData* image, const fs::path& png) {
+  // A missing folder is reported here, before VTK's writer would print its own error.
+  const std::string part = png.string() + ".part";
+  std::error_code ec;
+  const fs::path folder = png.parent_path().empty() ? fs::path(".") : png.parent_path();
+  if (!fs::is_directory(folder, ec))
+    throw std::runtime_error(png.string() + ": cannot write PNG (no folder " + folder.string() + ")");
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  writer->SetInputData(image);
+  writer->SetFileName(part.c_str());
+  writer->Write();
+  if (writer->GetErrorCode() != 0 || !fs::exists(part, ec) || fs::file_size(part, ec) == 0) {
+    fs::remove(part, ec);
+    throw std::runtime_error(png.string() + ": cannot write PNG (folder missing or not writable?)");
+  }
+  fs::rename(part, png, ec);
+  if (ec) throw std::runtime_error(png.string() + ": cannot rename from .part (" + ec.message() + ")");
+}
+
+}  // namespace rbcflow::render
