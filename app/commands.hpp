@@ -66,4 +66,11 @@ struct RenderOptions {
 // Exit 2 for a bad argument (folder, --frame, --color-by), 1 for a missing or damaged file.
 int renderCommand(const RenderOptions& o);
 
+struct PlotOptions {
+  std::vector<std::string> runs;  // output folders holding diagnostics.h5
+  std::string out;                // empty: the first run; plots go to OUT/plots/
+};
+// Exit 2 for a folder that does not exist, 1 for a missing or unreadable diagnostics.h5.
+int plotCommand(const PlotOptions& o);
+
 }  // namespace rbcflow::app

@@ -71,6 +71,12 @@ int main(int argc, char** argv) {
   c_render->add_option("--height", rend.height, "Image height [px] (default: domain aspect)")
       ->check(CLI::Range(32, 8192));
 
+  PlotOptions plot;
+  auto* c_plot = cli.add_subcommand(
+      "plot", "Plot DI, velocity, distance and dP per cell against time (OUT/plots/*.png)");
+  c_plot->add_option("outdir", plot.runs, "Output folders of runs, overlaid")->required();
+  c_plot->add_option("--out", plot.out, "Folder for plots/ (default: the first OUTDIR)");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -87,6 +93,7 @@ int main(int argc, char** argv) {
     if (*c_shape) return shapeCommand(shape);
     if (*c_sweep) return sweepCommand(sweep);
     if (*c_render) return renderCommand(rend);
+    if (*c_plot) return plotCommand(plot);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

@@ -4,6 +4,7 @@ add_library(rbcflow_render
   vtp_series.cpp
   offscreen.cpp
   frame_renderer.cpp
+  plots.cpp
 )
 target_include_directories(rbcflow_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_render PUBLIC rbcflow_solver ${VTK_LIBRARIES} OpenGL::EGL)

@@ -399,7 +399,7 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
     bar->SetLookupTable(lut);
     bar->SetOrientationToHorizontal();
     const FieldInfo& info = *findParticleField(style.color_by);
-    const std::string title = style.color_by + " [" + std::string(info.unit) + "]";
+    const std::string title = style.color_by + " (" + std::string(info.unit) + ")";
     bar->SetTitle(title.c_str());
     bar->SetNumberOfLabels(5);
     bar->SetLabelFormat("%.3g");

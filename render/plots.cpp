@@ -1,0 +1,226 @@
+// Diagnostics plots with VTK charts (see plots.hpp).
+#include "render/plots.hpp"
+
+#include <H5Cpp.h>
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkDoubleArray.h>
+#include <vtkImageData.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+#include "render/frame_renderer.hpp"
+#include "render/offscreen.hpp"
+
+namespace rbcflow::render {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Tick labels keep VTK's default size: a larger one (by font size or window DPI) clips their first
+// glyph in VTK 9.1's context device, so the picture is sized for 12 pt labels.
+constexpr int kPlotWidth = 880, kPlotHeight = 500;  // [px]
+
+// A series of diagnostics.h5 in the unit its dataset's "unit" attribute must state, times
+// `scale` to the plotting unit.
+std::vector<double> readSeries(H5::H5File& f, const std::string& path, const char* unit,
+                               double scale) {
+  H5::DataSet ds = f.openDataSet(path);
+  std::string stored;
+  H5::Attribute a = ds.openAttribute("unit");
+  a.read(a.getStrType(), stored);
+  if (stored != unit)
+    throw std::runtime_error(f.getFileName() + ": " + path + ": unit '" + stored +
+                             "', expected '" + unit + "'");
+  std::vector<double> v(ds.getSpace().getSimpleExtentNpoints());
+  if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  for (double& x : v) x *= scale;
+  return v;
+}
+
+// One quantity plotted against time: its file, labels and the member of RunDiagnostics::Cell.
+struct Quantity {
+  const char* file;
+  const char* title;
+  const char* axis;
+  std::vector<double> RunDiagnostics::Cell::*values;
+  bool zero_is_none;  // 0 means "no value" (next_distance of the last cell)
+};
+const Quantity kQuantities[] = {
+    {"di.png", "Deformation index", "DI = x-extent / y-extent (-)", &RunDiagnostics::Cell::di, false},
+    {"velocity.png", "Mean x-velocity of each cell", "velocity (mm/s)",
+     &RunDiagnostics::Cell::velocity_x, false},
+    {"distance.png", "Centre distance to the next cell downstream", "distance (\xC2\xB5m)",
+     &RunDiagnostics::Cell::next_distance, true},
+    {"dp.png", "Pressure difference across each cell", "\xCE\x94P upstream - downstream (Pa)",
+     &RunDiagnostics::Cell::dp, false},
+};
+
+// Line styles by run, so that overlaid runs stay apart where their cells share a colour.
+constexpr int kRunStyles[] = {vtkPen::SOLID_LINE, vtkPen::DASH_LINE, vtkPen::DOT_LINE,
+                              vtkPen::DASH_DOT_LINE, vtkPen::DASH_DOT_DOT_LINE};
+
+void styleText(vtkTextProperty* p, int size) {
+  p->SetFontFamilyToArial();
+  p->SetFontSize(size);
+  p->SetColor(0.1, 0.1, 0.1);
+  p->BoldOff();
+}
+
+// The chart of quantity `q` for every run and cell; false if no series has a value.
+bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagnostics>& runs) {
+  chart->SetTitle(q.title);
+  styleText(chart->GetTitleProperties(), 16);
+  chart->GetAxis(vtkAxis::BOTTOM)->SetTitle("time (ms)");
+  chart->GetAxis(vtkAxis::LEFT)->SetTitle(q.axis);
+  for (int a : {vtkAxis::BOTTOM, vtkAxis::LEFT}) {
+    styleText(chart->GetAxis(a)->GetTitleProperties(), 14);
+  }
+  // A margin around the chart, so that tick labels and titles never touch the picture's edge.
+  chart->SetAutoSize(false);
+  chart->SetSize(vtkRectf(24, 8, kPlotWidth - 40, kPlotHeight - 18));
+  bool any = false;
+  for (std::size_t r = 0; r < runs.size(); ++r)
+    for (std::size_t c = 0; c < runs[r].cells.size(); ++c) {
+      // The series as a two-column table, without the rows that hold no value.
+      const std::vector<double>& v = runs[r].cells[c].*q.values;
+      auto t = vtkSmartPointer<vtkDoubleArray>::New();
+      t->SetName("t");
+      auto y = vtkSmartPointer<vtkDoubleArray>::New();
+      const std::string label = runs[r].name + " cell " + std::to_string(c);
+      y->SetName(label.c_str());
+      for (std::size_t i = 0; i < v.size() && i < runs[r].t.size(); ++i)
+        if (!(q.zero_is_none && v[i] == 0)) {
+          t->InsertNextValue(runs[r].t[i]);
+          y->InsertNextValue(v[i]);
+        }
+      if (y->GetNumberOfTuples() == 0) continue;
+      auto table = vtkSmartPointer<vtkTable>::New();
+      table->AddColumn(t);
+      table->AddColumn(y);
+      vtkPlot* plot = chart->AddPlot(vtkChart::LINE);
+      plot->SetInputData(table, 0, 1);
+      const auto& rgb = kCellPalette[c % kCellPalette.size()];
+      plot->SetColor(rgb[0], rgb[1], rgb[2]);
+      plot->SetWidth(2.5);
+      plot->GetPen()->SetLineType(kRunStyles[r % std::size(kRunStyles)]);
+      plot->SetLabel(label);
+      any = true;
+    }
+  chart->SetShowLegend(true);
+  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+  chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
+  styleText(chart->GetLegend()->GetLabelProperties(), 12);
+  return any;
+}
+
+}  // namespace
+
+RunDiagnostics readRunDiagnostics(const fs::path& run) {
+  const fs::path file = run / "diagnostics.h5";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw std::runtime_error(file.string() + ": file missing");
+  RunDiagnostics d;
+  d.name = fs::absolute(run).lexically_normal().filename().string();
+  if (d.name.empty()) d.name = fs::absolute(run).lexically_normal().parent_path().filename().string();
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(file.string(), H5F_ACC_RDONLY);
+    d.t = readSeries(f, "/global/t", "s", 1e3);
+    // The cells in index order: /cells/cell_0, cell_1, ...
+    if (!f.nameExists("/cells")) return d;
+    H5::Group cells = f.openGroup("/cells");
+    std::map<int, std::string> names;
+    for (hsize_t i = 0; i < cells.getNumObjs(); ++i) {
+      const std::string n = cells.getObjnameByIdx(i);
+      if (n.rfind("cell_", 0) == 0) names[std::stoi(n.substr(5))] = "/cells/" + n + "/";
+    }
+    for (const auto& [k, g] : names) {
+      RunDiagnostics::Cell c;
+      c.di = readSeries(f, g + "di", "-", 1);
+      c.velocity_x = readSeries(f, g + "velocity_x", "m/s", 1e3);
+      c.next_distance = readSeries(f, g + "next_distance", "m", 1e6);
+      c.dp = readSeries(f, g + "dp", "Pa", 1);
+      d.cells.push_back(std::move(c));
+    }
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() + ")");
+  } catch (const std::invalid_argument&) {
+    throw std::runtime_error(file.string() + ": /cells holds a group not named cell_<k>");
+  }
+  return d;
+}
+
+const std::vector<std::string>& plotFileNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const Quantity& q : kQuantities) n.push_back(q.file);
+    return n;
+  }();
+  return names;
+}
+
+std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const fs::path& out_dir) {
+  // Every run is read before anything is drawn; runs without cells are noted and left out.
+  std::vector<RunDiagnostics> data;
+  std::vector<std::string> notes;
+  for (const fs::path& run : runs) {
+    RunDiagnostics d = readRunDiagnostics(run);
+    if (d.cells.empty())
+      notes.push_back((run / "diagnostics.h5").string() + ": no cells; left out of the plots");
+    else
+      data.push_back(std::move(d));
+  }
+  if (data.empty())
+    throw std::runtime_error("no run has cells (/cells in diagnostics.h5): nothing to plot");
+  const fs::path dir = out_dir / "plots";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create folder (" + ec.message() + ")");
+
+  // One chart at a time in a context of our own, on a white renderer.
+  OffscreenContext context;
+  vtkRenderWindow* window = context.window();
+  window->SetSize(kPlotWidth, kPlotHeight);
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->SetBackground(1, 1, 1);
+  window->AddRenderer(renderer);
+  for (const Quantity& q : kQuantities) {
+    auto chart = vtkSmartPointer<vtkChartXY>::New();
+    if (!buildChart(chart, q, data)) {
+      notes.push_back((dir / q.file).string() + " not written: no cell has a value (" + q.title + ")");
+      continue;
+    }
+    auto actor = vtkSmartPointer<vtkContextActor>::New();
+    actor->GetScene()->AddItem(chart);
+    renderer->RemoveAllViewProps();
+    renderer->AddActor(actor);
+    // The chart lays its axes out from the text sizes measured in the first render.
+    window->Render();
+    window->Render();
+    auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+    grab->SetInput(window);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    writePngAtomically(grab->GetOutput(), dir / q.file);
+  }
+  renderer->RemoveAllViewProps();
+  window->RemoveRenderer(renderer);
+  return notes;
+}
+
+}  // namespace rbcflow::render
