@@ -10,13 +10,15 @@ add_executable(rbcflow_tests
   test_membrane.cpp
   test_neighbors.cpp
   test_readme.cpp
+  test_render.cpp
   test_scene.cpp
   test_simulation.cpp
   test_study.cpp
 )
-target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver GTest::gtest_main)
+target_link_libraries(rbcflow_tests PRIVATE rbcflow_solver rbcflow_render GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE
   RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RBCFLOW_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   RBCFLOW_BINARY="$<TARGET_FILE:rbcflow>")
 add_dependencies(rbcflow_tests rbcflow)
 gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60)
