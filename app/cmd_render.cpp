@@ -1,8 +1,8 @@
 // rbcflow render: PNG frames re-rendered from a run's saved .vtp series.
+#include <vtkPolyData.h>
+
 #include <cstdio>
 #include <filesystem>
-
-#include <vtkPolyData.h>
 
 #include "app/commands.hpp"
 #include "render/frame_renderer.hpp"

@@ -57,14 +57,16 @@ constexpr double kViridis[11][3] = {
 
 // Layout in pixels at the reference width of 1280 px; everything scales with the width.
 constexpr double kRefWidth = 1280;
-constexpr double kPad = 12;          // around the framed region
-constexpr double kStrip = 40;        // label strip below the channel, phase colours
-constexpr double kStripBar = 64;     // label strip with a colour bar
-constexpr double kFont = 17;         // label font size
-constexpr double kLineWidth = 3.5;   // membranes and walls
+constexpr double kPad = 12;              // around the framed region
+constexpr double kStrip = 40;            // label strip below the channel, phase colours
+constexpr double kStripBar = 64;         // label strip with a colour bar
+constexpr double kFont = 17;             // label font size
+constexpr double kLineWidth = 3.5;       // membranes and walls
 constexpr double kPointFraction = 0.85;  // particle diameter / particle spacing
 
-unsigned char byte(double c) { return static_cast<unsigned char>(std::lround(255 * c)); }
+unsigned char byte(double c) {
+  return static_cast<unsigned char>(std::lround(255 * c));
+}
 
 vtkSmartPointer<vtkUnsignedCharArray> rgbArray() {
   auto a = vtkSmartPointer<vtkUnsignedCharArray>::New();
@@ -171,7 +173,8 @@ std::string checkColorBy(const std::string& name) {
   if (f && name != "kind" && name != "cell") return "";
   std::string names;
   for (const FieldInfo& g : particleFields())
-    if (g.name != "kind" && g.name != "cell") names += (names.empty() ? "" : ", ") + std::string(g.name);
+    if (g.name != "kind" && g.name != "cell")
+      names += (names.empty() ? "" : ", ") + std::string(g.name);
   return "unknown colour field '" + name + "' (one of: " + names + ")";
 }
 
@@ -201,13 +204,16 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   vtkDataArray* part = frame->GetCellData()->GetArray("part");
   vtkDataArray* ring_cell = frame->GetCellData()->GetArray("cell");
   if (!kind || !part || !ring_cell)
-    throw std::invalid_argument("frame lacks the arrays 'kind', 'part' or 'cell' (not an rbcflow frame)");
-  if (style.width < 64 || style.width > 8192 || (style.height != 0 && (style.height < 32 || style.height > 8192)))
+    throw std::invalid_argument(
+        "frame lacks the arrays 'kind', 'part' or 'cell' (not an rbcflow frame)");
+  if (style.width < 64 || style.width > 8192 ||
+      (style.height != 0 && (style.height < 32 || style.height > 8192)))
     throw std::invalid_argument("image size " + std::to_string(style.width) + " x " +
                                 std::to_string(style.height) + " px out of range (64..8192)");
   vtkDataArray* field = nullptr;
   if (!style.color_by.empty()) {
-    if (const std::string e = checkColorBy(style.color_by); !e.empty()) throw std::invalid_argument(e);
+    if (const std::string e = checkColorBy(style.color_by); !e.empty())
+      throw std::invalid_argument(e);
     field = frame->GetPointData()->GetArray(style.color_by.c_str());
     if (!field)
       throw std::invalid_argument("frame has no point array '" + style.color_by +
@@ -221,11 +227,14 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   const double x0 = window_x ? style.x_min : 0, x1 = window_x ? style.x_max : view.length;
   const double y0 = 0, y1 = view.height;
   const int width = style.width;
-  const int height = style.height != 0 ? style.height
-                                       : int(std::lround((width - 2 * pad) * (y1 - y0) / (x1 - x0) +
-                                                         2 * pad + strip));
+  const int height =
+      style.height != 0
+          ? style.height
+          : int(std::lround((width - 2 * pad) * (y1 - y0) / (x1 - x0) + 2 * pad + strip));
   const double scene_h = height - strip;
-  if (scene_h < 16) throw std::invalid_argument("image height " + std::to_string(height) + " px leaves no room for the channel");
+  if (scene_h < 16)
+    throw std::invalid_argument("image height " + std::to_string(height) +
+                                " px leaves no room for the channel");
   const double m_per_px = std::max((x1 - x0) / (width - 2 * pad), (y1 - y0) / (scene_h - 2 * pad));
 
   // Sort the frame's cells into layers: fluid particles, membranes (with their cell), walls.
@@ -281,7 +290,8 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   } else {
     auto rgb = rgbArray();
     for (vtkIdType id : fluid_ids)
-      insertColor(rgb, int(kind->GetComponent(id, 0)) == int(Kind::Cytoplasm) ? kCytoplasm : kPlasma);
+      insertColor(rgb,
+                  int(kind->GetComponent(id, 0)) == int(Kind::Cytoplasm) ? kCytoplasm : kPlasma);
     fluid->GetPointData()->SetScalars(rgb);
     fluid_mapper->SetColorModeToDirectScalars();
   }
@@ -442,7 +452,8 @@ void writePngAtomically(vtkImageData* image, const fs::path& png) {
   std::error_code ec;
   const fs::path folder = png.parent_path().empty() ? fs::path(".") : png.parent_path();
   if (!fs::is_directory(folder, ec))
-    throw std::runtime_error(png.string() + ": cannot write PNG (no folder " + folder.string() + ")");
+    throw std::runtime_error(png.string() + ": cannot write PNG (no folder " + folder.string() +
+                             ")");
   auto writer = vtkSmartPointer<vtkPNGWriter>::New();
   writer->SetInputData(image);
   writer->SetFileName(part.c_str());
@@ -452,7 +463,8 @@ void writePngAtomically(vtkImageData* image, const fs::path& png) {
     throw std::runtime_error(png.string() + ": cannot write PNG (folder missing or not writable?)");
   }
   fs::rename(part, png, ec);
-  if (ec) throw std::runtime_error(png.string() + ": cannot rename from .part (" + ec.message() + ")");
+  if (ec)
+    throw std::runtime_error(png.string() + ": cannot rename from .part (" + ec.message() + ")");
 }
 
 }  // namespace rbcflow::render

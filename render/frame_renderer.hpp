@@ -9,11 +9,11 @@
 // deterministic: the same frame and style give the same PNG bytes on the same machine.
 #pragma once
 
+#include <vtkSmartPointer.h>
+
 #include <array>
 #include <filesystem>
 #include <string>
-
-#include <vtkSmartPointer.h>
 
 #include "render/offscreen.hpp"
 
@@ -35,9 +35,9 @@ constexpr std::array<std::array<double, 3>, 6> kCellPalette = {{
 }};
 
 struct FrameStyle {
-  int width = 1280;          // [px]
-  int height = 0;            // [px]; 0: from the aspect of the framed region plus the label strip
-  std::string color_by;      // "": phase colours; else a field of particleFields() (vector: norm)
+  int width = 1280;      // [px]
+  int height = 0;        // [px]; 0: from the aspect of the framed region plus the label strip
+  std::string color_by;  // "": phase colours; else a field of particleFields() (vector: norm)
   double x_min = 0, x_max = 0;  // framed x-range [m]; x_min >= x_max: the whole domain
 };
 

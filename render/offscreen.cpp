@@ -1,7 +1,8 @@
 // EGL surfaceless context and the VTK window that draws into it (see offscreen.hpp).
 #include "render/offscreen.hpp"
 
-#include <vtk_glew.h>  // before any other GL header
+// GLEW's header must come before any other GL header.
+#include <vtk_glew.h>
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -84,10 +85,14 @@ OffscreenContext::OffscreenContext() {
     throw OffscreenError(eglFailure("eglInitialize on EGL_PLATFORM_SURFACELESS_MESA"));
 
   // An RGBA8 pbuffer-capable config with depth, for the desktop OpenGL API.
-  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8,
-                                   EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                                   EGL_DEPTH_SIZE, 24, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                                   EGL_NONE};
+  // clang-format off
+  const EGLint config_attribs[] = {
+      EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
+      EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
+      EGL_DEPTH_SIZE, 24,
+      EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+      EGL_NONE};
+  // clang-format on
   EGLConfig config;
   EGLint n = 0;
   if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1)
@@ -95,9 +100,12 @@ OffscreenContext::OffscreenContext() {
   if (!eglBindAPI(EGL_OPENGL_API)) throw OffscreenError(eglFailure("eglBindAPI(OpenGL)"));
 
   // OpenGL 3.2 compatibility profile, what VTK 9.1's shaders need; current with no surface.
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 2,
-                                    EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                    EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT, EGL_NONE};
+  // clang-format off
+  const EGLint context_attribs[] = {
+      EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 2,
+      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT,
+      EGL_NONE};
+  // clang-format on
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
   if (context == EGL_NO_CONTEXT)
     throw OffscreenError(eglFailure("eglCreateContext (OpenGL 3.2 compatibility)"));
@@ -136,6 +144,8 @@ OffscreenContext::~OffscreenContext() {
   // The display stays initialised: EGL shares it between every context of the process.
 }
 
-vtkRenderWindow* OffscreenContext::window() const { return window_; }
+vtkRenderWindow* OffscreenContext::window() const {
+  return window_;
+}
 
 }  // namespace rbcflow::render

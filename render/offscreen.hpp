@@ -7,10 +7,10 @@
 // and use it on one thread (e.g. the output writer's), and render only there.
 #pragma once
 
+#include <vtkSmartPointer.h>
+
 #include <stdexcept>
 #include <string>
-
-#include <vtkSmartPointer.h>
 
 class vtkRenderWindow;
 

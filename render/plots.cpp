@@ -43,8 +43,8 @@ std::vector<double> readSeries(H5::H5File& f, const std::string& path, const cha
   H5::Attribute a = ds.openAttribute("unit");
   a.read(a.getStrType(), stored);
   if (stored != unit)
-    throw std::runtime_error(f.getFileName() + ": " + path + ": unit '" + stored +
-                             "', expected '" + unit + "'");
+    throw std::runtime_error(f.getFileName() + ": " + path + ": unit '" + stored + "', expected '" +
+                             unit + "'");
   std::vector<double> v(ds.getSpace().getSimpleExtentNpoints());
   if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
   for (double& x : v) x *= scale;
@@ -60,7 +60,8 @@ struct Quantity {
   bool zero_is_none;  // 0 means "no value" (next_distance of the last cell)
 };
 const Quantity kQuantities[] = {
-    {"di.png", "Deformation index", "DI = x-extent / y-extent (-)", &RunDiagnostics::Cell::di, false},
+    {"di.png", "Deformation index", "DI = x-extent / y-extent (-)", &RunDiagnostics::Cell::di,
+     false},
     {"velocity.png", "Mean x-velocity of each cell", "velocity (mm/s)",
      &RunDiagnostics::Cell::velocity_x, false},
     {"distance.png", "Centre distance to the next cell downstream", "distance (\xC2\xB5m)",
@@ -121,7 +122,7 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
       any = true;
     }
   chart->SetShowLegend(true);
-  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::LEFT);
   chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
   styleText(chart->GetLegend()->GetLabelProperties(), 12);
   return any;
@@ -135,7 +136,8 @@ RunDiagnostics readRunDiagnostics(const fs::path& run) {
   if (!fs::is_regular_file(file, ec)) throw std::runtime_error(file.string() + ": file missing");
   RunDiagnostics d;
   d.name = fs::absolute(run).lexically_normal().filename().string();
-  if (d.name.empty()) d.name = fs::absolute(run).lexically_normal().parent_path().filename().string();
+  if (d.name.empty())
+    d.name = fs::absolute(run).lexically_normal().parent_path().filename().string();
   try {
     H5::Exception::dontPrint();
     H5::H5File f(file.string(), H5F_ACC_RDONLY);
@@ -157,7 +159,8 @@ RunDiagnostics readRunDiagnostics(const fs::path& run) {
       d.cells.push_back(std::move(c));
     }
   } catch (const H5::Exception& e) {
-    throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() + ")");
+    throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() +
+                             ")");
   } catch (const std::invalid_argument&) {
     throw std::runtime_error(file.string() + ": /cells holds a group not named cell_<k>");
   }
@@ -201,7 +204,8 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
   for (const Quantity& q : kQuantities) {
     auto chart = vtkSmartPointer<vtkChartXY>::New();
     if (!buildChart(chart, q, data)) {
-      notes.push_back((dir / q.file).string() + " not written: no cell has a value (" + q.title + ")");
+      notes.push_back((dir / q.file).string() + " not written: no cell has a value (" + q.title +
+                      ")");
       continue;
     }
     auto actor = vtkSmartPointer<vtkContextActor>::New();

@@ -109,7 +109,8 @@ std::optional<std::vector<SeriesEntry>> readSeriesIndex(const fs::path& index) {
 
 vtkSmartPointer<vtkPolyData> readFrameFile(const fs::path& vtp) {
   std::error_code ec;
-  if (!fs::is_regular_file(vtp, ec)) throw std::runtime_error(vtp.string() + ": frame file missing");
+  if (!fs::is_regular_file(vtp, ec))
+    throw std::runtime_error(vtp.string() + ": frame file missing");
   // VTK reports a damaged file through ErrorEvent; it is caught here instead of printed.
   auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
   bool failed = false;

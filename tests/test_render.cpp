@@ -15,14 +15,12 @@
 // Regenerate the goldens after an intended change of the look:
 //   RBCFLOW_UPDATE_GOLDEN=1 ctest --test-dir build -R Render
 // then look at tests/golden/*.png and commit them.
+#include <H5Cpp.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-
 #include <vtkImageData.h>
 #include <vtkPNGReader.h>
 #include <vtkPolyData.h>
-
-#include <H5Cpp.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -137,7 +135,8 @@ double blockDifference(vtkImageData* a, vtkImageData* b, vtkImageData* diff) {
     for (int x = 0; x < da[0]; ++x)
       for (int c = 0; c < 3; ++c)
         *(static_cast<unsigned char*>(diff->GetScalarPointer(x, y, 0)) + c) =
-            static_cast<unsigned char>(255 - std::min(255.0, 4 * std::abs(px(a, x, y, c) - px(b, x, y, c))));
+            static_cast<unsigned char>(
+                255 - std::min(255.0, 4 * std::abs(px(a, x, y, c) - px(b, x, y, c))));
   std::size_t blocks = 0, differing = 0;
   for (int by = 0; by + 4 <= da[1]; by += 4)
     for (int bx = 0; bx + 4 <= da[0]; bx += 4, ++blocks) {
@@ -262,8 +261,8 @@ TEST_F(Render, AChangedColourMapFailsTheComparison) {
   FrameStyle phase = testStyle(), pressure = testStyle("pressure");
   phase.height = pressure.height = 360;
   auto diff = vtkSmartPointer<vtkImageData>::New();
-  const double d = blockDifference(r.render(tinyPolyData(), pressure),
-                                   r.render(tinyPolyData(), phase), diff);
+  const double d =
+      blockDifference(r.render(tinyPolyData(), pressure), r.render(tinyPolyData(), phase), diff);
   std::printf("changed colour map: %.2f%% of blocks differ\n", 100 * d);
   EXPECT_GT(d, 10 * kMaxDifferingBlocks);
 }
@@ -312,6 +311,22 @@ TEST_F(Render, AContextOnAWorkerThreadRendersTheSameFrame) {
   ASSERT_FALSE(error) << *error;
   auto diff = vtkSmartPointer<vtkImageData>::New();
   EXPECT_EQ(blockDifference(image, readPng(kGolden / "tiny_phase.png"), diff), 0.0);
+}
+
+// An x-window frames only that range: the derived height follows the window's aspect, and the
+// picture is not the whole-domain one.
+TEST_F(Render, AnXWindowFramesOnlyThatRange) {
+  FrameRenderer r(*context_);
+  FrameStyle window = testStyle();
+  window.x_min = 2e-6;
+  window.x_max = 6e-6;
+  auto whole = r.render(tinyPolyData(), testStyle());
+  auto part = r.render(tinyPolyData(), window);
+  int dw[3], dp[3];
+  whole->GetDimensions(dw);
+  part->GetDimensions(dp);
+  EXPECT_EQ(dp[0], 800);
+  EXPECT_GT(dp[1], 2 * dw[1] - 60);  // 4 µm instead of 10 µm wide: over twice as tall
 }
 
 TEST_F(Render, BadFramesAndStylesAreRejectedWithAReason) {
@@ -407,7 +422,8 @@ TEST_F(Render, PlotsOverlayRunsAndSkipRunsWithoutCells) {
   writeTinyDiagnostics(b, 2, 0.7);
   writeTinyDiagnostics(none, 0, 1.0);
   const auto notes = writeRunPlots({a, b, none}, a);
-  for (const std::string& f : plotFileNames()) EXPECT_GT(fs::file_size(a / "plots" / f), 5000u) << f;
+  for (const std::string& f : plotFileNames())
+    EXPECT_GT(fs::file_size(a / "plots" / f), 5000u) << f;
   ASSERT_EQ(notes.size(), 1u);
   EXPECT_NE(notes[0].find("plot_none"), std::string::npos) << notes[0];
   // Only runs without cells, or a folder without diagnostics: an error naming the file.
@@ -416,12 +432,14 @@ TEST_F(Render, PlotsOverlayRunsAndSkipRunsWithoutCells) {
     writeRunPlots({scratch("plot_empty")}, a);
     ADD_FAILURE() << "missing diagnostics.h5 accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("plot_empty/diagnostics.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plot_empty/diagnostics.h5"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST_F(Render, PlotCommandExitCodes) {
-  const fs::path a = scratch("plotcli_a"), out = scratch("plotcli_out"), bare = scratch("plotcli_bare");
+  const fs::path a = scratch("plotcli_a"), out = scratch("plotcli_out"),
+                 bare = scratch("plotcli_bare");
   writeTinyDiagnostics(a, 2, 1.0);
   fs::create_directories(bare);
   std::string err;
