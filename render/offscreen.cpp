@@ -1,13 +1,11 @@
 // EGL surfaceless context and the VTK window that draws into it (see offscreen.hpp).
 #include "render/offscreen.hpp"
 
-// GLEW's header must come before any other GL header.
-#include <vtk_glew.h>
-
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkObjectFactory.h>
+#include <vtk_glew.h>
 
 #include <cstdio>
 
@@ -82,7 +80,8 @@ OffscreenContext::OffscreenContext() {
   EGLDisplay display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   EGLint major = 0, minor = 0;
   if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor))
-    throw OffscreenError(eglFailure("eglInitialize on EGL_PLATFORM_SURFACELESS_MESA"));
+    throw OffscreenError(eglFailure("eglInitialize on EGL_PLATFORM_SURFACELESS_MESA") +
+                         "; is Mesa's EGL (libegl-mesa0) installed?");
 
   // An RGBA8 pbuffer-capable config with depth, for the desktop OpenGL API.
   // clang-format off

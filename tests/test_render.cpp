@@ -210,9 +210,11 @@ class Render : public ::testing::Test {
 OffscreenContext* Render::context_ = nullptr;
 std::string Render::skip_reason_;
 
-int runCli(const std::string& args, std::string* err = nullptr) {
+// Run the rbcflow binary (with `env` assignments before it); its stderr goes to `err`.
+int runCli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
   const fs::path log = fs::temp_directory_path() / "rbcflow_render_cli.log";
-  const int status = std::system((kBin + " " + args + " >/dev/null 2>" + log.string()).c_str());
+  const int status =
+      std::system((env + " " + kBin + " " + args + " >/dev/null 2>" + log.string()).c_str());
   if (err) {
     std::ifstream f(log);
     *err = std::string(std::istreambuf_iterator<char>(f), {});
@@ -387,6 +389,11 @@ TEST_F(Render, RenderCommandBadInputExitsNonZeroNamingTheCause) {
   fs::remove(second);
   EXPECT_EQ(runCli("render " + dir.string() + " --frame 1", &err), 1);
   EXPECT_NE(err.find(second.filename().string()), std::string::npos) << err;
+  // No GL context (GLVND finds no EGL vendor): a message, not a crash.
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err,
+                   "__EGL_VENDOR_LIBRARY_FILENAMES=/none.json"),
+            1);
+  EXPECT_NE(err.find("no off-screen OpenGL context"), std::string::npos) << err;
   fs::remove(dir / "series.pvd");
   EXPECT_EQ(runCli("render " + dir.string(), &err), 1);
   EXPECT_NE(err.find("series.pvd"), std::string::npos) << err;
