@@ -13,7 +13,7 @@
 // the same wherever Debian 12's packages are; another font engine needs new goldens.
 //
 // Regenerate the goldens after an intended change of the look:
-//   RBCFLOW_UPDATE_GOLDEN=1 ctest --test-dir build -R Render
+//   RBCFLOW_UPDATE_GOLDEN=1 ./build/tests/rbcflow_tests --gtest_filter='Render.*Golden'
 // then look at tests/golden/*.png and commit them.
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
