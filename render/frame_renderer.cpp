@@ -8,6 +8,7 @@
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkGlyph3DMapper.h>
 #include <vtkImageData.h>
 #include <vtkLookupTable.h>
 #include <vtkPNGWriter.h>
@@ -62,7 +63,7 @@ constexpr double kStrip = 40;            // label strip below the channel, phase
 constexpr double kStripBar = 64;         // label strip with a colour bar
 constexpr double kFont = 17;             // label font size
 constexpr double kLineWidth = 3.5;       // membranes and walls
-constexpr double kPointFraction = 0.85;  // particle diameter / particle spacing
+constexpr double kPointFraction = 0.85;  // particle disc diameter / particle spacing
 
 unsigned char byte(double c) {
   return static_cast<unsigned char>(std::lround(255 * c));
@@ -79,16 +80,34 @@ void insertColor(vtkUnsignedCharArray* a, const double* c) {
   a->InsertNextTypedTuple(std::array<unsigned char, 3>{byte(c[0]), byte(c[1]), byte(c[2])}.data());
 }
 
-// A flat-coloured actor for `pd`, drawn with colours from its scalars (or `color` without).
+// An unlit actor for `pd`: coloured by its scalars, or in `color` when one is given.
 vtkSmartPointer<vtkActor> flatActor(vtkPolyData* pd, const double* color) {
   auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   mapper->SetInputData(pd);
-  mapper->ScalarVisibilityOff();
+  mapper->SetScalarVisibility(color == nullptr);
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
   actor->GetProperty()->LightingOff();
   if (color) actor->GetProperty()->SetColor(color[0], color[1], color[2]);
   return actor;
+}
+
+// A disc of radius `r` in the xy-plane (24 sides): the glyph of one particle. Real geometry, so a
+// particle is round and its size exact at any resolution, unlike point sprites.
+vtkSmartPointer<vtkPolyData> disc(double r) {
+  constexpr int kSides = 24;
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  std::vector<vtkIdType> ids;
+  for (int i = 0; i < kSides; ++i) {
+    const double a = 2 * M_PI * i / kSides;
+    ids.push_back(pts->InsertNextPoint(r * std::cos(a), r * std::sin(a), 0));
+  }
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  polys->InsertNextCell(kSides, ids.data());
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetPolys(polys);
+  return pd;
 }
 
 // A text label at display position (x, y) of its renderer.
@@ -261,20 +280,23 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   // Depths keep the layers in order under the parallel camera: fluid, walls, membranes on top.
   const double dz = 0.01 * (y1 - y0);
 
-  // Fluid particles: phase colours, or the field through viridis.
+  // Fluid particles: a disc per particle, 0.85 spacings wide (at least 1.5 px), in phase colours
+  // or the field through viridis.
   auto fluid = vtkSmartPointer<vtkPolyData>::New();
   auto fluid_pts = vtkSmartPointer<vtkPoints>::New();
-  auto fluid_verts = vtkSmartPointer<vtkCellArray>::New();
   for (vtkIdType id : fluid_ids) {
     double x[3];
     frame->GetPoint(id, x);
-    const vtkIdType n = fluid_pts->InsertNextPoint(x[0], x[1], 0.0);
-    fluid_verts->InsertNextCell(1, &n);
+    fluid_pts->InsertNextPoint(x[0], x[1], 0.0);
   }
   fluid->SetPoints(fluid_pts);
-  fluid->SetVerts(fluid_verts);
-  auto fluid_actor = flatActor(fluid, nullptr);
-  auto* fluid_mapper = vtkPolyDataMapper::SafeDownCast(fluid_actor->GetMapper());
+  auto fluid_mapper = vtkSmartPointer<vtkGlyph3DMapper>::New();
+  fluid_mapper->SetInputData(fluid);
+  fluid_mapper->SetSourceData(disc(std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px)));
+  fluid_mapper->ScalingOff();
+  fluid_mapper->OrientOff();
+  fluid_mapper->ScalarVisibilityOn();
+  fluid_mapper->SetScalarModeToUsePointData();
   vtkSmartPointer<vtkLookupTable> lut;
   if (field) {
     const std::vector<double> values = pointValues(field, fluid_ids);
@@ -295,11 +317,9 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
     fluid->GetPointData()->SetScalars(rgb);
     fluid_mapper->SetColorModeToDirectScalars();
   }
-  fluid_mapper->ScalarVisibilityOn();
-  fluid_mapper->SetScalarModeToUsePointData();
-  fluid_actor->GetProperty()->SetRenderPointsAsSpheres(true);
-  fluid_actor->GetProperty()->SetPointSize(
-      float(std::clamp(kPointFraction * view.dx / m_per_px, 1.5, 12.0)));
+  auto fluid_actor = vtkSmartPointer<vtkActor>::New();
+  fluid_actor->SetMapper(fluid_mapper);
+  fluid_actor->GetProperty()->LightingOff();
 
   // Membranes: closed rings in their cell's colour; a ring across the periodic seam is drawn
   // again one period over, so both halves show.
@@ -331,7 +351,6 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   membranes->GetCellData()->SetScalars(ring_rgb);
   auto membrane_actor = flatActor(membranes, nullptr);
   auto* membrane_mapper = vtkPolyDataMapper::SafeDownCast(membrane_actor->GetMapper());
-  membrane_mapper->ScalarVisibilityOn();
   membrane_mapper->SetScalarModeToUseCellData();
   membrane_mapper->SetColorModeToDirectScalars();
   membrane_actor->GetProperty()->SetLineWidth(float(kLineWidth * k));

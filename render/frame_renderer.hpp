@@ -1,7 +1,7 @@
 // One frame (a vtkPolyData in the layout of polydata.hpp) to a picture, with one fixed look.
 //
-// The look: white background; plasma and cytoplasm particles as small round points (pale
-// blue-grey, pale rose) or coloured by a particle field (viridis, 1st-99th percentile range, with a
+// The look: white background; plasma and cytoplasm particles as small discs (pale blue-grey,
+// pale rose) or coloured by a particle field (viridis, 1st-99th percentile range, with a
 // colour bar titled "name (unit)"); each membrane a thick line in its cell's colour from a fixed
 // palette (kCellPalette, by cell index; rings crossing the periodic seam are drawn on both sides);
 // walls as thick grey lines; wall particles and membrane-node vertices hidden. Below the channel a

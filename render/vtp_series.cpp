@@ -111,7 +111,8 @@ vtkSmartPointer<vtkPolyData> readFrameFile(const fs::path& vtp) {
   std::error_code ec;
   if (!fs::is_regular_file(vtp, ec))
     throw std::runtime_error(vtp.string() + ": frame file missing");
-  // VTK reports a damaged file through ErrorEvent; it is caught here instead of printed.
+  // VTK reports a damaged file through ErrorEvents of the reader, its executive and its XML
+  // parser; they are caught here instead of printed.
   auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
   bool failed = false;
   auto on_error = vtkSmartPointer<vtkCallbackCommand>::New();
@@ -121,6 +122,8 @@ vtkSmartPointer<vtkPolyData> readFrameFile(const fs::path& vtp) {
   });
   reader->AddObserver(vtkCommand::ErrorEvent, on_error);
   reader->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, on_error);
+  reader->SetReaderErrorObserver(on_error);
+  reader->SetParserErrorObserver(on_error);
   reader->SetFileName(vtp.c_str());
   reader->Update();
   vtkPolyData* pd = reader->GetOutput();

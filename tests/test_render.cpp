@@ -8,7 +8,7 @@
 // sample positions, point sprites) slightly differently, which moves single edge pixels; averaged
 // over a block such a move stays well under 40 levels, and the few blocks where it does not are
 // far fewer than 0.25%. What the look encodes changes many blocks strongly: a different colour
-// map changes about half of all blocks, a missing membrane ring about 0.9% of them
+// map changes about 70% of all blocks, a missing membrane ring about 1% of them
 // (both checked below, so the metric stays sensitive). Text comes from FreeType on the CPU and is
 // the same wherever Debian 12's packages are; another font engine needs new goldens.
 //
