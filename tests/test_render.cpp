@@ -354,7 +354,11 @@ TEST_F(Render, BadFramesAndStylesAreRejectedWithAReason) {
 TEST_F(Render, RenderCommandWritesOnePngPerFrame) {
   const fs::path dir = scratch("cli");
   writeTinySeries(dir);
-  ASSERT_EQ(runCli("render " + dir.string() + " --width 400"), 0);
+  std::string err;
+  ASSERT_EQ(runCli("render " + dir.string() + " --width 400", &err), 0) << err;
+  // Nothing from VTK or GLEW on stderr (GLEW's GLX complaint is handled by the window).
+  EXPECT_EQ(err.find("GLEW"), std::string::npos) << err;
+  EXPECT_EQ(err.find("ERR"), std::string::npos) << err;
   for (const char* f : {"frame_000000.png", "frame_000001.png", "frame_000002.png"})
     EXPECT_GT(fs::file_size(dir / "frames" / f), 1000u) << f;
   EXPECT_FALSE(fs::exists(dir / "frames" / "frame_000003.png"));
@@ -386,6 +390,13 @@ TEST_F(Render, RenderCommandBadInputExitsNonZeroNamingTheCause) {
   fs::resize_file(third, fs::file_size(third) / 2);
   EXPECT_EQ(runCli("render " + dir.string() + " --frame 2", &err), 1);
   EXPECT_NE(err.find(third.filename().string()), std::string::npos) << err;
+  {
+    std::ofstream garbage(dir / (*entries)[0].file);
+    garbage << "garbage";
+  }
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err), 1);
+  EXPECT_NE(err.find(fs::path((*entries)[0].file).filename().string()), std::string::npos) << err;
+  EXPECT_EQ(err.find("vtkXMLParser"), std::string::npos) << err;  // our message, not VTK's
   fs::remove(second);
   EXPECT_EQ(runCli("render " + dir.string() + " --frame 1", &err), 1);
   EXPECT_NE(err.find(second.filename().string()), std::string::npos) << err;
