@@ -112,7 +112,7 @@ vtkSmartPointer<vtkPolyData> disc(double r) {
 
 // A text label at display position (x, y) of its renderer.
 vtkSmartPointer<vtkTextActor> label(const std::string& text, double x, double y, double size,
-                                    const double* color, bool right_aligned = false) {
+                                    const double* color) {
   auto t = vtkSmartPointer<vtkTextActor>::New();
   t->SetInput(text.c_str());
   t->SetDisplayPosition(int(std::lround(x)), int(std::lround(y)));
@@ -121,7 +121,6 @@ vtkSmartPointer<vtkTextActor> label(const std::string& text, double x, double y,
   p->SetFontSize(int(std::lround(size)));
   p->SetColor(color[0], color[1], color[2]);
   p->SetVerticalJustificationToCentered();
-  if (right_aligned) p->SetJustificationToRight();
   return t;
 }
 
@@ -133,7 +132,7 @@ double scaleBarMicrons(double max_um) {
   return best;
 }
 
-// Values of point array `name` on the points `ids` (vectors as their norm).
+// Values of point array `a` on the points `ids` (vectors as their norm).
 std::vector<double> pointValues(vtkDataArray* a, const std::vector<vtkIdType>& ids) {
   std::vector<double> v;
   v.reserve(ids.size());
@@ -163,6 +162,7 @@ std::pair<double, double> robustRange(std::vector<double> v) {
   return {lo, hi};
 }
 
+// Viridis over [lo, hi]: 256 entries interpolated linearly between the samples of kViridis.
 vtkSmartPointer<vtkLookupTable> viridis(double lo, double hi) {
   auto lut = vtkSmartPointer<vtkLookupTable>::New();
   lut->SetNumberOfTableValues(256);
@@ -178,7 +178,7 @@ vtkSmartPointer<vtkLookupTable> viridis(double lo, double hi) {
   return lut;
 }
 
-// "t = 0.120 ms" (µs below 0.1 ms would need more digits than a label should carry).
+// "t = 0.120 ms": milliseconds to the µs.
 std::string timeLabel(double t) {
   char s[64];
   std::snprintf(s, sizeof s, "t = %.3f ms", t * 1e3);
@@ -194,7 +194,7 @@ std::string checkColorBy(const std::string& name) {
   for (const FieldInfo& g : particleFields())
     if (g.name != "kind" && g.name != "cell")
       names += (names.empty() ? "" : ", ") + std::string(g.name);
-  return "unknown colour field '" + name + "' (one of: " + names + ")";
+  return "'" + name + "' is not a field to colour by (one of: " + names + ")";
 }
 
 FrameRenderer::FrameRenderer(OffscreenContext& context)
@@ -251,9 +251,10 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
           ? style.height
           : int(std::lround((width - 2 * pad) * (y1 - y0) / (x1 - x0) + 2 * pad + strip));
   const double scene_h = height - strip;
-  if (scene_h < 16)
-    throw std::invalid_argument("image height " + std::to_string(height) +
-                                " px leaves no room for the channel");
+  if (scene_h < 16 || height > 8192 || !(view.length > 0 && view.height > 0))
+    throw std::invalid_argument("image height " + std::to_string(height) + " px for a " +
+                                std::to_string(x1 - x0) + " x " + std::to_string(y1 - y0) +
+                                " m region: no room for the channel or too tall (max 8192)");
   const double m_per_px = std::max((x1 - x0) / (width - 2 * pad), (y1 - y0) / (scene_h - 2 * pad));
 
   // Sort the frame's cells into layers: fluid particles, membranes (with their cell), walls.
