@@ -32,7 +32,7 @@ namespace {
 
 // Tick labels keep VTK's default size: a larger one (by font size or window DPI) clips their first
 // glyph in VTK 9.1's context device, so the picture is sized for 12 pt labels.
-constexpr int kPlotWidth = 880, kPlotHeight = 500;  // [px]
+constexpr int kPlotWidth = 960, kPlotHeight = 500;  // [px], the legend takes ~140 px on the right
 
 // A series of diagnostics.h5 in the unit its dataset's "unit" attribute must state, times
 // `scale` to the plotting unit.
@@ -122,7 +122,9 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
       any = true;
     }
   chart->SetShowLegend(true);
-  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::LEFT);
+  // The legend beside the plot area, where it can hide no curve.
+  chart->GetLegend()->SetInline(false);
+  chart->GetLegend()->SetHorizontalAlignment(vtkChartLegend::RIGHT);
   chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
   styleText(chart->GetLegend()->GetLabelProperties(), 12);
   return any;
