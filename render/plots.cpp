@@ -163,7 +163,7 @@ RunDiagnostics readRunDiagnostics(const fs::path& run) {
   } catch (const H5::Exception& e) {
     throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() +
                              ")");
-  } catch (const std::invalid_argument&) {
+  } catch (const std::logic_error&) {  // std::stoi: not a number, or out of range
     throw std::runtime_error(file.string() + ": /cells holds a group not named cell_<k>");
   }
   return d;
@@ -189,8 +189,11 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
     else
       data.push_back(std::move(d));
   }
-  if (data.empty())
-    throw std::runtime_error("no run has cells (/cells in diagnostics.h5): nothing to plot");
+  if (data.empty()) {
+    std::string files;
+    for (const fs::path& run : runs) files += " " + (run / "diagnostics.h5").string();
+    throw std::runtime_error("nothing to plot: no run has cells (no /cells in" + files + ")");
+  }
   const fs::path dir = out_dir / "plots";
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -214,8 +217,6 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
     actor->GetScene()->AddItem(chart);
     renderer->RemoveAllViewProps();
     renderer->AddActor(actor);
-    // The chart lays its axes out from the text sizes measured in the first render.
-    window->Render();
     window->Render();
     auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
     grab->SetInput(window);

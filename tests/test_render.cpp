@@ -212,7 +212,11 @@ std::string Render::skip_reason_;
 
 // Run the rbcflow binary (with `env` assignments before it); its stderr goes to `err`.
 int runCli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
-  const fs::path log = fs::temp_directory_path() / "rbcflow_render_cli.log";
+  // One log per test: ctest runs tests in parallel processes.
+  const fs::path log =
+      fs::temp_directory_path() /
+      ("rbcflow_render_" +
+       std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log");
   const int status =
       std::system((env + " " + kBin + " " + args + " >/dev/null 2>" + log.string()).c_str());
   if (err) {
