@@ -25,7 +25,6 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
-#include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
 #include <cmath>
@@ -450,16 +449,7 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
     strip_->AddActor2D(bar);
   }
 
-  // Render and read the picture back.
-  window->Render();
-  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
-  grab->SetInput(window);
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->DeepCopy(grab->GetOutput());
-  return image;
+  return context_.renderImage();
 }
 
 void FrameRenderer::writePng(vtkPolyData* frame, const FrameStyle& style, const fs::path& png) {

@@ -4,7 +4,9 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkImageData.h>
 #include <vtkObjectFactory.h>
+#include <vtkWindowToImageFilter.h>
 #include <vtk_glew.h>
 
 #include <cstdio>
@@ -145,6 +147,18 @@ OffscreenContext::~OffscreenContext() {
 
 vtkRenderWindow* OffscreenContext::window() const {
   return window_;
+}
+
+vtkSmartPointer<vtkImageData> OffscreenContext::renderImage() {
+  window_->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window_);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->DeepCopy(grab->GetOutput());
+  return image;
 }
 
 }  // namespace rbcflow::render

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 
+class vtkImageData;
 class vtkRenderWindow;
 
 namespace rbcflow::render {
@@ -33,6 +34,9 @@ class OffscreenContext {
 
   // The window drawing into this context; it makes the context current whenever VTK asks.
   vtkRenderWindow* window() const;
+
+  // Render the window and read its picture back as an RGB image.
+  vtkSmartPointer<vtkImageData> renderImage();
 
   // GL_RENDERER of the context, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
   const std::string& rendererName() const { return renderer_; }

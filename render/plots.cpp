@@ -15,7 +15,6 @@
 #include <vtkRenderer.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
-#include <vtkWindowToImageFilter.h>
 
 #include <algorithm>
 #include <map>
@@ -206,6 +205,7 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
   renderer->SetBackground(1, 1, 1);
   window->AddRenderer(renderer);
+  int written = 0;
   for (const Quantity& q : kQuantities) {
     auto chart = vtkSmartPointer<vtkChartXY>::New();
     if (!buildChart(chart, q, data)) {
@@ -217,16 +217,13 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
     actor->GetScene()->AddItem(chart);
     renderer->RemoveAllViewProps();
     renderer->AddActor(actor);
-    window->Render();
-    auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
-    grab->SetInput(window);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->Update();
-    writePngAtomically(grab->GetOutput(), dir / q.file);
+    writePngAtomically(context.renderImage(), dir / q.file);
+    ++written;
   }
   renderer->RemoveAllViewProps();
   window->RemoveRenderer(renderer);
+  if (written == 0)
+    throw std::runtime_error("nothing to plot: the cell series of every run are empty (no rows)");
   return notes;
 }
 
