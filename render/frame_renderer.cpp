@@ -91,18 +91,19 @@ vtkSmartPointer<vtkActor> flatActor(vtkPolyData* pd, const double* color) {
   return actor;
 }
 
-// A disc of radius `r` in the xy-plane (24 sides): the glyph of one particle. Real geometry, so a
-// particle is round and its size exact at any resolution, unlike point sprites.
-vtkSmartPointer<vtkPolyData> disc(double r) {
-  constexpr int kSides = 24;
+// A disc of radius `r` in the xy-plane: the glyph of one particle. Real geometry, so a particle
+// is round and its size exact at any resolution, unlike point sprites. Two sides per pixel of
+// diameter (8 to 32) look round and keep the triangle count, which sets llvmpipe's time, low.
+vtkSmartPointer<vtkPolyData> disc(double r, double m_per_px) {
+  const int sides = std::clamp(int(std::lround(4 * r / m_per_px)), 8, 32);
   auto pts = vtkSmartPointer<vtkPoints>::New();
   std::vector<vtkIdType> ids;
-  for (int i = 0; i < kSides; ++i) {
-    const double a = 2 * M_PI * i / kSides;
+  for (int i = 0; i < sides; ++i) {
+    const double a = 2 * M_PI * i / sides;
     ids.push_back(pts->InsertNextPoint(r * std::cos(a), r * std::sin(a), 0));
   }
   auto polys = vtkSmartPointer<vtkCellArray>::New();
-  polys->InsertNextCell(kSides, ids.data());
+  polys->InsertNextCell(sides, ids.data());
   auto pd = vtkSmartPointer<vtkPolyData>::New();
   pd->SetPoints(pts);
   pd->SetPolys(polys);
@@ -292,7 +293,8 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   fluid->SetPoints(fluid_pts);
   auto fluid_mapper = vtkSmartPointer<vtkGlyph3DMapper>::New();
   fluid_mapper->SetInputData(fluid);
-  fluid_mapper->SetSourceData(disc(std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px)));
+  fluid_mapper->SetSourceData(
+      disc(std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px), m_per_px));
   fluid_mapper->ScalingOff();
   fluid_mapper->OrientOff();
   fluid_mapper->ScalarVisibilityOn();
