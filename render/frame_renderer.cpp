@@ -185,6 +185,194 @@ std::string timeLabel(double t) {
   return s;
 }
 
+// The frame's cells sorted into what is drawn: fluid particles (point ids), membrane rings (cell
+// index, point ids) and wall polylines (point ids). Wall particles and membrane-node vertices are
+// left out.
+struct Layers {
+  std::vector<vtkIdType> fluid;
+  std::vector<std::pair<int, std::vector<vtkIdType>>> rings;
+  std::vector<std::vector<vtkIdType>> walls;
+};
+Layers sortLayers(vtkPolyData* frame, vtkDataArray* kind, vtkDataArray* part,
+                  vtkDataArray* ring_cell) {
+  Layers l;
+  vtkIdType cell_id = 0;
+  for (vtkCellArray* cells : {frame->GetVerts(), frame->GetLines()}) {
+    vtkIdType npts;
+    const vtkIdType* pts;
+    for (cells->InitTraversal(); cells->GetNextCell(npts, pts); ++cell_id) {
+      const int p = int(part->GetComponent(cell_id, 0));
+      if (p == 0 && npts == 1) {
+        const int kd = int(kind->GetComponent(pts[0], 0));
+        if (kd == int(Kind::Plasma) || kd == int(Kind::Cytoplasm)) l.fluid.push_back(pts[0]);
+      } else if (p == 1) {
+        l.rings.push_back({int(ring_cell->GetComponent(cell_id, 0)), {pts, pts + npts}});
+      } else if (p == 2) {
+        l.walls.push_back({pts, pts + npts});
+      }
+    }
+  }
+  return l;
+}
+
+// The fluid particles `ids` of `frame` as copies of `glyph`: phase colours, or `field` through
+// viridis over its robust range (returned in `lut`).
+vtkSmartPointer<vtkActor> fluidActor(vtkPolyData* frame, const std::vector<vtkIdType>& ids,
+                                     vtkDataArray* kind, vtkDataArray* field,
+                                     vtkSmartPointer<vtkPolyData> glyph,
+                                     vtkSmartPointer<vtkLookupTable>& lut) {
+  auto fluid = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (vtkIdType id : ids) {
+    double x[3];
+    frame->GetPoint(id, x);
+    pts->InsertNextPoint(x[0], x[1], 0.0);
+  }
+  fluid->SetPoints(pts);
+  auto mapper = vtkSmartPointer<vtkGlyph3DMapper>::New();
+  mapper->SetInputData(fluid);
+  mapper->SetSourceData(glyph);
+  mapper->ScalingOff();
+  mapper->OrientOff();
+  mapper->ScalarVisibilityOn();
+  mapper->SetScalarModeToUsePointData();
+  if (field) {
+    const std::vector<double> values = pointValues(field, ids);
+    auto scalars = vtkSmartPointer<vtkDoubleArray>::New();
+    scalars->SetName(field->GetName());
+    for (double v : values) scalars->InsertNextValue(v);
+    fluid->GetPointData()->SetScalars(scalars);
+    const auto [lo, hi] = robustRange(values);
+    lut = viridis(lo, hi);
+    mapper->SetLookupTable(lut);
+    mapper->SetScalarRange(lo, hi);
+    mapper->SetColorModeToMapScalars();
+  } else {
+    auto rgb = rgbArray();
+    for (vtkIdType id : ids)
+      insertColor(rgb,
+                  int(kind->GetComponent(id, 0)) == int(Kind::Cytoplasm) ? kCytoplasm : kPlasma);
+    fluid->GetPointData()->SetScalars(rgb);
+    mapper->SetColorModeToDirectScalars();
+  }
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+// Append the points `ids` of `frame`, shifted by `shift` in x and placed at depth `z`, as one
+// polyline of `pts` and `lines`.
+void appendPolyline(vtkPolyData* frame, const std::vector<vtkIdType>& ids, double shift, double z,
+                    vtkPoints* pts, vtkCellArray* lines) {
+  std::vector<vtkIdType> line;
+  for (vtkIdType id : ids) {
+    const double* x = frame->GetPoint(id);
+    line.push_back(pts->InsertNextPoint(x[0] + shift, x[1], z));
+  }
+  lines->InsertNextCell(vtkIdType(line.size()), line.data());
+}
+
+// Membranes: closed rings in their cell's colour at depth `z`; a ring across the periodic seam
+// (x outside [0, length]) is drawn again one period over, so both halves show.
+vtkSmartPointer<vtkActor> membraneActor(
+    vtkPolyData* frame, const std::vector<std::pair<int, std::vector<vtkIdType>>>& rings,
+    double length, double z) {
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  auto rgb = rgbArray();
+  for (const auto& [c, ids] : rings) {
+    double lo = 1e300, hi = -1e300;
+    for (vtkIdType id : ids) {
+      lo = std::min(lo, frame->GetPoint(id)[0]);
+      hi = std::max(hi, frame->GetPoint(id)[0]);
+    }
+    std::vector<double> shifts = {0.0};
+    if (lo < 0) shifts.push_back(length);
+    if (hi > length) shifts.push_back(-length);
+    for (double shift : shifts) {
+      appendPolyline(frame, ids, shift, z, pts, lines);
+      insertColor(rgb, kCellPalette[std::size_t(std::max(c, 0)) % kCellPalette.size()].data());
+    }
+  }
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetLines(lines);
+  pd->GetCellData()->SetScalars(rgb);
+  auto actor = flatActor(pd, nullptr);
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
+  mapper->SetScalarModeToUseCellData();
+  mapper->SetColorModeToDirectScalars();
+  return actor;
+}
+
+// Walls: grey polylines at depth `z`.
+vtkSmartPointer<vtkActor> wallActor(vtkPolyData* frame,
+                                    const std::vector<std::vector<vtkIdType>>& walls, double z) {
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  for (const auto& ids : walls) appendPolyline(frame, ids, 0, z, pts, lines);
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetLines(lines);
+  return flatActor(pd, kWall);
+}
+
+// A scale bar of `um` µm (`px` pixels) ending at x = `right`, y = `y` of `strip`, with end ticks
+// and its label centred above.
+void addScaleBar(vtkRenderer* strip, double um, double px, double right, double y, double font,
+                 double k) {
+  const double left = right - px, tick = 0.3 * font;
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (const auto& [px_x, px_y] : std::initializer_list<std::pair<double, double>>{
+           {left, y + tick}, {left, y}, {right, y}, {right, y + tick}})
+    pts->InsertNextPoint(px_x, px_y, 0);
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  const vtkIdType ids[4] = {0, 1, 2, 3};
+  lines->InsertNextCell(4, ids);
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  pd->SetLines(lines);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper2D>::New();
+  mapper->SetInputData(pd);
+  auto bar = vtkSmartPointer<vtkActor2D>::New();
+  bar->SetMapper(mapper);
+  bar->GetProperty()->SetColor(kText[0], kText[1], kText[2]);
+  bar->GetProperty()->SetLineWidth(float(2 * k));
+  strip->AddActor2D(bar);
+  char text[32];
+  std::snprintf(text, sizeof text, "%g \xC2\xB5m", um);
+  auto t = label(text, 0.5 * (left + right), y + 0.85 * font, 0.9 * font, kText);
+  t->GetTextProperty()->SetJustificationToCentered();
+  strip->AddActor2D(t);
+}
+
+// A horizontal colour bar for `lut` titled `title`, in the middle of the strip.
+vtkSmartPointer<vtkScalarBarActor> colourBar(vtkLookupTable* lut, const std::string& title,
+                                             double font) {
+  auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+  bar->SetLookupTable(lut);
+  bar->SetOrientationToHorizontal();
+  bar->SetTitle(title.c_str());
+  bar->SetNumberOfLabels(5);
+  bar->SetLabelFormat("%.3g");
+  bar->UnconstrainedFontSizeOn();
+  bar->SetTextPositionToPrecedeScalarBar();
+  for (vtkTextProperty* p : {bar->GetTitleTextProperty(), bar->GetLabelTextProperty()}) {
+    p->SetFontFamilyToArial();
+    p->SetColor(kText[0], kText[1], kText[2]);
+    p->BoldOff();
+    p->ItalicOff();
+    p->ShadowOff();
+    p->SetFontSize(int(std::lround(font)));
+  }
+  bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  bar->GetPositionCoordinate()->SetValue(0.42, 0.02);
+  bar->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
+  bar->GetPosition2Coordinate()->SetValue(0.3, 0.96);
+  return bar;
+}
+
 }  // namespace
 
 std::string checkColorBy(const std::string& name) {
@@ -257,122 +445,17 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
                                 " m region: no room for the channel or too tall (max 8192)");
   const double m_per_px = std::max((x1 - x0) / (width - 2 * pad), (y1 - y0) / (scene_h - 2 * pad));
 
-  // Sort the frame's cells into layers: fluid particles, membranes (with their cell), walls.
-  std::vector<vtkIdType> fluid_ids;
-  std::vector<std::pair<int, std::vector<vtkIdType>>> rings;
-  std::vector<std::vector<vtkIdType>> walls;
-  vtkIdType cell_id = 0;
-  for (vtkCellArray* cells : {frame->GetVerts(), frame->GetLines()}) {
-    vtkIdType npts;
-    const vtkIdType* pts;
-    for (cells->InitTraversal(); cells->GetNextCell(npts, pts); ++cell_id) {
-      const int p = int(part->GetComponent(cell_id, 0));
-      if (p == 0 && npts == 1) {
-        const int kd = int(kind->GetComponent(pts[0], 0));
-        if (kd == int(Kind::Plasma) || kd == int(Kind::Cytoplasm)) fluid_ids.push_back(pts[0]);
-      } else if (p == 1) {
-        rings.push_back({int(ring_cell->GetComponent(cell_id, 0)), {pts, pts + npts}});
-      } else if (p == 2) {
-        walls.push_back({pts, pts + npts});
-      }
-    }
-  }
-
-  // Depths keep the layers in order under the parallel camera: fluid, walls, membranes on top.
+  // The layers, drawn at depths that keep them in order under the parallel camera: fluid,
+  // walls, membranes on top.
+  const Layers layers = sortLayers(frame, kind, part, ring_cell);
   const double dz = 0.01 * (y1 - y0);
-
-  // Fluid particles: a disc per particle, 0.85 spacings wide (at least 1.5 px), in phase colours
-  // or the field through viridis.
-  auto fluid = vtkSmartPointer<vtkPolyData>::New();
-  auto fluid_pts = vtkSmartPointer<vtkPoints>::New();
-  for (vtkIdType id : fluid_ids) {
-    double x[3];
-    frame->GetPoint(id, x);
-    fluid_pts->InsertNextPoint(x[0], x[1], 0.0);
-  }
-  fluid->SetPoints(fluid_pts);
-  auto fluid_mapper = vtkSmartPointer<vtkGlyph3DMapper>::New();
-  fluid_mapper->SetInputData(fluid);
-  fluid_mapper->SetSourceData(
-      disc(std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px), m_per_px));
-  fluid_mapper->ScalingOff();
-  fluid_mapper->OrientOff();
-  fluid_mapper->ScalarVisibilityOn();
-  fluid_mapper->SetScalarModeToUsePointData();
   vtkSmartPointer<vtkLookupTable> lut;
-  if (field) {
-    const std::vector<double> values = pointValues(field, fluid_ids);
-    auto scalars = vtkSmartPointer<vtkDoubleArray>::New();
-    scalars->SetName(style.color_by.c_str());
-    for (double v : values) scalars->InsertNextValue(v);
-    fluid->GetPointData()->SetScalars(scalars);
-    const auto [lo, hi] = robustRange(values);
-    lut = viridis(lo, hi);
-    fluid_mapper->SetLookupTable(lut);
-    fluid_mapper->SetScalarRange(lo, hi);
-    fluid_mapper->SetColorModeToMapScalars();
-  } else {
-    auto rgb = rgbArray();
-    for (vtkIdType id : fluid_ids)
-      insertColor(rgb,
-                  int(kind->GetComponent(id, 0)) == int(Kind::Cytoplasm) ? kCytoplasm : kPlasma);
-    fluid->GetPointData()->SetScalars(rgb);
-    fluid_mapper->SetColorModeToDirectScalars();
-  }
-  auto fluid_actor = vtkSmartPointer<vtkActor>::New();
-  fluid_actor->SetMapper(fluid_mapper);
-  fluid_actor->GetProperty()->LightingOff();
-
-  // Membranes: closed rings in their cell's colour; a ring across the periodic seam is drawn
-  // again one period over, so both halves show.
-  auto membranes = vtkSmartPointer<vtkPolyData>::New();
-  auto ring_pts = vtkSmartPointer<vtkPoints>::New();
-  auto ring_lines = vtkSmartPointer<vtkCellArray>::New();
-  auto ring_rgb = rgbArray();
-  for (const auto& [c, ids] : rings) {
-    double lo = 1e300, hi = -1e300;
-    for (vtkIdType id : ids) {
-      lo = std::min(lo, frame->GetPoint(id)[0]);
-      hi = std::max(hi, frame->GetPoint(id)[0]);
-    }
-    std::vector<double> shifts = {0.0};
-    if (lo < 0) shifts.push_back(view.length);
-    if (hi > view.length) shifts.push_back(-view.length);
-    for (double shift : shifts) {
-      std::vector<vtkIdType> line;
-      for (vtkIdType id : ids) {
-        const double* x = frame->GetPoint(id);
-        line.push_back(ring_pts->InsertNextPoint(x[0] + shift, x[1], 2 * dz));
-      }
-      ring_lines->InsertNextCell(vtkIdType(line.size()), line.data());
-      insertColor(ring_rgb, kCellPalette[std::size_t(std::max(c, 0)) % kCellPalette.size()].data());
-    }
-  }
-  membranes->SetPoints(ring_pts);
-  membranes->SetLines(ring_lines);
-  membranes->GetCellData()->SetScalars(ring_rgb);
-  auto membrane_actor = flatActor(membranes, nullptr);
-  auto* membrane_mapper = vtkPolyDataMapper::SafeDownCast(membrane_actor->GetMapper());
-  membrane_mapper->SetScalarModeToUseCellData();
-  membrane_mapper->SetColorModeToDirectScalars();
-  membrane_actor->GetProperty()->SetLineWidth(float(kLineWidth * k));
-
-  // Walls: grey polylines.
-  auto wall_pd = vtkSmartPointer<vtkPolyData>::New();
-  auto wall_pts = vtkSmartPointer<vtkPoints>::New();
-  auto wall_lines = vtkSmartPointer<vtkCellArray>::New();
-  for (const auto& ids : walls) {
-    std::vector<vtkIdType> line;
-    for (vtkIdType id : ids) {
-      const double* x = frame->GetPoint(id);
-      line.push_back(wall_pts->InsertNextPoint(x[0], x[1], dz));
-    }
-    wall_lines->InsertNextCell(vtkIdType(line.size()), line.data());
-  }
-  wall_pd->SetPoints(wall_pts);
-  wall_pd->SetLines(wall_lines);
-  auto wall_actor = flatActor(wall_pd, kWall);
-  wall_actor->GetProperty()->SetLineWidth(float(kLineWidth * k));
+  const double radius = std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px);
+  auto fluid = fluidActor(frame, layers.fluid, kind, field, disc(radius, m_per_px), lut);
+  auto membranes = membraneActor(frame, layers.rings, view.length, 2 * dz);
+  auto walls = wallActor(frame, layers.walls, dz);
+  membranes->GetProperty()->SetLineWidth(float(kLineWidth * k));
+  walls->GetProperty()->SetLineWidth(float(kLineWidth * k));
 
   // The channel renderer: the framed region centred, a parallel camera looking down -z.
   vtkRenderWindow* window = context_.window();
@@ -381,9 +464,9 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   strip_->SetViewport(0, 0, 1, strip / height);
   scene_->RemoveAllViewProps();
   strip_->RemoveAllViewProps();
-  scene_->AddActor(fluid_actor);
-  scene_->AddActor(wall_actor);
-  scene_->AddActor(membrane_actor);
+  scene_->AddActor(fluid);
+  scene_->AddActor(walls);
+  scene_->AddActor(membranes);
   vtkCamera* camera = scene_->GetActiveCamera();
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
   camera->SetFocalPoint(cx, cy, 0);
@@ -398,57 +481,11 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   strip_->AddActor2D(label(view.scene_name + "   step " + std::to_string(view.step),
                            pad + 8.5 * font, mid, 0.8 * font, kTextMuted));
   const double bar_um = scaleBarMicrons(0.15 * (x1 - x0) * 1e6);
-  const double bar_px = bar_um * 1e-6 / m_per_px, bar_x1 = width - pad, bar_x0 = bar_x1 - bar_px;
-  const double bar_y = mid - 0.35 * font;
-  {
-    auto pts = vtkSmartPointer<vtkPoints>::New();
-    const double tick = 0.3 * font;
-    for (const auto& [x, y] : std::initializer_list<std::pair<double, double>>{
-             {bar_x0, bar_y + tick}, {bar_x0, bar_y}, {bar_x1, bar_y}, {bar_x1, bar_y + tick}})
-      pts->InsertNextPoint(x, y, 0);
-    auto lines = vtkSmartPointer<vtkCellArray>::New();
-    const vtkIdType ids[4] = {0, 1, 2, 3};
-    lines->InsertNextCell(4, ids);
-    auto pd = vtkSmartPointer<vtkPolyData>::New();
-    pd->SetPoints(pts);
-    pd->SetLines(lines);
-    auto mapper = vtkSmartPointer<vtkPolyDataMapper2D>::New();
-    mapper->SetInputData(pd);
-    auto bar = vtkSmartPointer<vtkActor2D>::New();
-    bar->SetMapper(mapper);
-    bar->GetProperty()->SetColor(kText[0], kText[1], kText[2]);
-    bar->GetProperty()->SetLineWidth(float(2 * k));
-    strip_->AddActor2D(bar);
-    char text[32];
-    std::snprintf(text, sizeof text, "%g \xC2\xB5m", bar_um);
-    auto t = label(text, 0.5 * (bar_x0 + bar_x1), bar_y + 0.85 * font, 0.9 * font, kText);
-    t->GetTextProperty()->SetJustificationToCentered();
-    strip_->AddActor2D(t);
-  }
+  addScaleBar(strip_, bar_um, bar_um * 1e-6 / m_per_px, width - pad, mid - 0.35 * font, font, k);
   if (field) {
-    auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
-    bar->SetLookupTable(lut);
-    bar->SetOrientationToHorizontal();
     const FieldInfo& info = *findParticleField(style.color_by);
-    const std::string title = style.color_by + " (" + std::string(info.unit) + ")";
-    bar->SetTitle(title.c_str());
-    bar->SetNumberOfLabels(5);
-    bar->SetLabelFormat("%.3g");
-    bar->UnconstrainedFontSizeOn();
-    bar->SetTextPositionToPrecedeScalarBar();
-    for (vtkTextProperty* p : {bar->GetTitleTextProperty(), bar->GetLabelTextProperty()}) {
-      p->SetFontFamilyToArial();
-      p->SetColor(kText[0], kText[1], kText[2]);
-      p->BoldOff();
-      p->ItalicOff();
-      p->ShadowOff();
-      p->SetFontSize(int(std::lround(0.8 * font)));
-    }
-    bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-    bar->GetPositionCoordinate()->SetValue(0.42, 0.02);
-    bar->GetPosition2Coordinate()->SetCoordinateSystemToNormalizedViewport();
-    bar->GetPosition2Coordinate()->SetValue(0.3, 0.96);
-    strip_->AddActor2D(bar);
+    strip_->AddActor2D(
+        colourBar(lut, style.color_by + " (" + std::string(info.unit) + ")", 0.8 * font));
   }
 
   return context_.renderImage();
