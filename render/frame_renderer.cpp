@@ -434,10 +434,10 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   const double x0 = window_x ? style.x_min : 0, x1 = window_x ? style.x_max : view.length;
   const double y0 = 0, y1 = view.height;
   const int width = style.width;
-  const int height =
-      style.height != 0
-          ? style.height
-          : int(std::lround((width - 2 * pad) * (y1 - y0) / (x1 - x0) + 2 * pad + strip));
+  const int height = style.height != 0
+                         ? style.height
+                         : 2 * int(std::lround(0.5 * ((width - 2 * pad) * (y1 - y0) / (x1 - x0) +
+                                                      2 * pad + strip)));
   const double scene_h = height - strip;
   if (scene_h < 16 || height > 8192 || !(view.length > 0 && view.height > 0))
     throw std::invalid_argument("image height " + std::to_string(height) + " px for a " +

@@ -36,7 +36,7 @@ constexpr std::array<std::array<double, 3>, 6> kCellPalette = {{
 
 struct FrameStyle {
   int width = 1280;      // [px]
-  int height = 0;        // [px]; 0: from the aspect of the framed region plus the label strip
+  int height = 0;        // [px]; 0: the framed region's aspect plus the label strip, even
   std::string color_by;  // "": phase colours; else a field of particleFields() (vector: norm)
   double x_min = 0, x_max = 0;  // framed x-range [m]; x_min >= x_max: the whole domain
 };

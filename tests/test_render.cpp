@@ -333,6 +333,8 @@ TEST_F(Render, AnXWindowFramesOnlyThatRange) {
   part->GetDimensions(dp);
   EXPECT_EQ(dp[0], 800);
   EXPECT_GT(dp[1], 2 * dw[1] - 60);  // 4 µm instead of 10 µm wide: over twice as tall
+  EXPECT_EQ(dw[1] % 2, 0);  // derived heights are even, as video encoders need
+  EXPECT_EQ(dp[1] % 2, 0);
 }
 
 TEST_F(Render, BadFramesAndStylesAreRejectedWithAReason) {
