@@ -147,17 +147,20 @@ std::vector<double> pointValues(vtkDataArray* a, const std::vector<vtkIdType>& i
   return v;
 }
 
-// The 1st to 99th percentile of `v`, so that a few extreme particles do not wash out the map;
-// widened around a constant field.
+// The 1st to 99th percentile of `v`, so that a few extreme particles do not wash out the map,
+// widened to round numbers: kBarIntervals equal steps of 1, 2, 2.5 or 5 times a power of ten, so
+// the colour bar's labels read 0, 100, 200, ... rather than 0.684, 198, ...
+constexpr int kBarIntervals = 4;
 std::pair<double, double> robustRange(std::vector<double> v) {
   if (v.empty()) return {0, 1};
   std::sort(v.begin(), v.end());
-  double lo = v[std::size_t(0.01 * double(v.size() - 1))];
+  const double lo = v[std::size_t(0.01 * double(v.size() - 1))];
   double hi = v[std::size_t(0.99 * double(v.size() - 1))];
-  if (!(hi > lo)) {
-    const double w = std::max(std::abs(lo), 1e-30) * 1e-3;
-    lo -= w;
-    hi += w;
+  if (!(hi > lo)) hi = lo + std::max(std::abs(lo), 1e-30) * 1e-3;  // a constant field
+  const double unit = std::pow(10.0, std::floor(std::log10((hi - lo) / kBarIntervals)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0, 20.0}) {
+    const double step = m * unit, nice_lo = std::floor(lo / step) * step;
+    if (nice_lo + kBarIntervals * step >= hi) return {nice_lo, nice_lo + kBarIntervals * step};
   }
   return {lo, hi};
 }
@@ -354,8 +357,8 @@ vtkSmartPointer<vtkScalarBarActor> colourBar(vtkLookupTable* lut, const std::str
   bar->SetLookupTable(lut);
   bar->SetOrientationToHorizontal();
   bar->SetTitle(title.c_str());
-  bar->SetNumberOfLabels(5);
-  bar->SetLabelFormat("%.3g");
+  bar->SetNumberOfLabels(kBarIntervals + 1);
+  bar->SetLabelFormat("%.4g");
   bar->UnconstrainedFontSizeOn();
   bar->SetTextPositionToPrecedeScalarBar();
   for (vtkTextProperty* p : {bar->GetTitleTextProperty(), bar->GetLabelTextProperty()}) {

@@ -1,11 +1,11 @@
 // One frame (a vtkPolyData in the layout of polydata.hpp) to a picture, with one fixed look.
 //
 // The look: white background; plasma and cytoplasm particles as small discs (pale blue-grey,
-// pale rose) or coloured by a particle field (viridis, 1st-99th percentile range, with a
-// colour bar titled "name (unit)"); each membrane a thick line in its cell's colour from a fixed
-// palette (kCellPalette, by cell index; rings crossing the periodic seam are drawn on both sides);
-// walls as thick grey lines; wall particles and membrane-node vertices hidden. Below the channel a
-// strip holds the time label, the scene name and step, and a scale bar in µm. Output is
+// pale rose) or coloured by a particle field (viridis, 1st-99th percentile range in round steps,
+// with a colour bar titled "name (unit)"); each membrane a thick line in its cell's colour from a
+// fixed palette (kCellPalette, by cell index; rings crossing the periodic seam are drawn on both
+// sides); walls as thick grey lines; wall particles and membrane-node vertices hidden. Below the
+// channel a strip holds the time label, the scene name and step, and a scale bar in µm. Output is
 // deterministic: the same frame and style give the same PNG bytes on the same machine.
 #pragma once
 
