@@ -147,22 +147,26 @@ std::vector<double> pointValues(vtkDataArray* a, const std::vector<vtkIdType>& i
   return v;
 }
 
-// The 1st to 99th percentile of `v`, so that a few extreme particles do not wash out the map,
-// widened to round numbers: kBarIntervals equal steps of 1, 2, 2.5 or 5 times a power of ten, so
-// the colour bar's labels read 0, 100, 200, ... rather than 0.684, 198, ...
-constexpr int kBarIntervals = 4;
-std::pair<double, double> robustRange(std::vector<double> v) {
-  if (v.empty()) return {0, 1};
+// The colour range: the 1st to 99th percentile of the values, so that a few extreme particles do
+// not wash out the map, widened to whole steps of 1, 2, 2.5 or 5 times a power of ten (at most
+// kMaxBarIntervals of them), so the colour bar's labels read -50, 0, 50, ... not 0.684, 198, ...
+constexpr int kMaxBarIntervals = 6;
+struct ColourRange {
+  double lo, hi;
+  int labels;  // lo, hi and the steps between
+};
+ColourRange robustRange(std::vector<double> v) {
+  if (v.empty()) return {0, 1, 2};
   std::sort(v.begin(), v.end());
   const double lo = v[std::size_t(0.01 * double(v.size() - 1))];
   double hi = v[std::size_t(0.99 * double(v.size() - 1))];
   if (!(hi > lo)) hi = lo + std::max(std::abs(lo), 1e-30) * 1e-3;  // a constant field
-  const double unit = std::pow(10.0, std::floor(std::log10((hi - lo) / kBarIntervals)));
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0, 20.0}) {
-    const double step = m * unit, nice_lo = std::floor(lo / step) * step;
-    if (nice_lo + kBarIntervals * step >= hi) return {nice_lo, nice_lo + kBarIntervals * step};
+  const double unit = std::pow(10.0, std::floor(std::log10((hi - lo) / kMaxBarIntervals)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0, 20.0, 25.0, 50.0}) {
+    const double step = m * unit, a = std::floor(lo / step), b = std::ceil(hi / step);
+    if (b - a <= kMaxBarIntervals) return {a * step, b * step, int(b - a) + 1};
   }
-  return {lo, hi};
+  return {lo, hi, 2};
 }
 
 // Viridis over [lo, hi]: 256 entries interpolated linearly between the samples of kViridis.
@@ -218,12 +222,11 @@ Layers sortLayers(vtkPolyData* frame, vtkDataArray* kind, vtkDataArray* part,
   return l;
 }
 
-// The fluid particles `ids` of `frame` as copies of `glyph`: phase colours, or `field` through
-// viridis over its robust range (returned in `lut`).
+// The fluid particles `ids` of `frame` as copies of `glyph`: phase colours, or with `lut` the
+// field `values` (one per particle) through it.
 vtkSmartPointer<vtkActor> fluidActor(vtkPolyData* frame, const std::vector<vtkIdType>& ids,
-                                     vtkDataArray* kind, vtkDataArray* field,
-                                     vtkSmartPointer<vtkPolyData> glyph,
-                                     vtkSmartPointer<vtkLookupTable>& lut) {
+                                     vtkDataArray* kind, const std::vector<double>& values,
+                                     vtkLookupTable* lut, vtkSmartPointer<vtkPolyData> glyph) {
   auto fluid = vtkSmartPointer<vtkPolyData>::New();
   auto pts = vtkSmartPointer<vtkPoints>::New();
   for (vtkIdType id : ids) {
@@ -239,16 +242,12 @@ vtkSmartPointer<vtkActor> fluidActor(vtkPolyData* frame, const std::vector<vtkId
   mapper->OrientOff();
   mapper->ScalarVisibilityOn();
   mapper->SetScalarModeToUsePointData();
-  if (field) {
-    const std::vector<double> values = pointValues(field, ids);
+  if (lut) {
     auto scalars = vtkSmartPointer<vtkDoubleArray>::New();
-    scalars->SetName(field->GetName());
     for (double v : values) scalars->InsertNextValue(v);
     fluid->GetPointData()->SetScalars(scalars);
-    const auto [lo, hi] = robustRange(values);
-    lut = viridis(lo, hi);
     mapper->SetLookupTable(lut);
-    mapper->SetScalarRange(lo, hi);
+    mapper->UseLookupTableScalarRangeOn();
     mapper->SetColorModeToMapScalars();
   } else {
     auto rgb = rgbArray();
@@ -351,13 +350,13 @@ void addScaleBar(vtkRenderer* strip, double um, double px, double right, double 
 }
 
 // A horizontal colour bar for `lut` titled `title`, in the middle of the strip.
-vtkSmartPointer<vtkScalarBarActor> colourBar(vtkLookupTable* lut, const std::string& title,
-                                             double font) {
+vtkSmartPointer<vtkScalarBarActor> colourBar(vtkLookupTable* lut, int labels,
+                                             const std::string& title, double font) {
   auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
   bar->SetLookupTable(lut);
   bar->SetOrientationToHorizontal();
   bar->SetTitle(title.c_str());
-  bar->SetNumberOfLabels(kBarIntervals + 1);
+  bar->SetNumberOfLabels(labels);
   bar->SetLabelFormat("%.4g");
   bar->UnconstrainedFontSizeOn();
   bar->SetTextPositionToPrecedeScalarBar();
@@ -452,9 +451,16 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   // walls, membranes on top.
   const Layers layers = sortLayers(frame, kind, part, ring_cell);
   const double dz = 0.01 * (y1 - y0);
+  std::vector<double> values;
   vtkSmartPointer<vtkLookupTable> lut;
+  ColourRange range{};
+  if (field) {
+    values = pointValues(field, layers.fluid);
+    range = robustRange(values);
+    lut = viridis(range.lo, range.hi);
+  }
   const double radius = std::max(0.5 * kPointFraction * view.dx, 0.75 * m_per_px);
-  auto fluid = fluidActor(frame, layers.fluid, kind, field, disc(radius, m_per_px), lut);
+  auto fluid = fluidActor(frame, layers.fluid, kind, values, lut, disc(radius, m_per_px));
   auto membranes = membraneActor(frame, layers.rings, view.length, 2 * dz);
   auto walls = wallActor(frame, layers.walls, dz);
   membranes->GetProperty()->SetLineWidth(float(kLineWidth * k));
@@ -487,8 +493,8 @@ vtkSmartPointer<vtkImageData> FrameRenderer::render(vtkPolyData* frame, const Fr
   addScaleBar(strip_, bar_um, bar_um * 1e-6 / m_per_px, width - pad, mid - 0.35 * font, font, k);
   if (field) {
     const FieldInfo& info = *findParticleField(style.color_by);
-    strip_->AddActor2D(
-        colourBar(lut, style.color_by + " (" + std::string(info.unit) + ")", 0.8 * font));
+    strip_->AddActor2D(colourBar(lut, range.labels,
+                                 style.color_by + " (" + std::string(info.unit) + ")", 0.8 * font));
   }
 
   return context_.renderImage();
