@@ -4,5 +4,6 @@ add_library(rbcflow_app STATIC movie.cpp run_output.cpp writer_thread.cpp)
 target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)
 
-add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp cmd_sweep.cpp cmd_movie.cpp progress.cpp)
+add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
+  cmd_sweep.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp progress.cpp)
 target_link_libraries(rbcflow PRIVATE rbcflow_app CLI11::CLI11)

@@ -1,5 +1,5 @@
 // rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
-// sweep, movie.
+// sweep, movie, render, plot.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -71,6 +71,24 @@ int main(int argc, char** argv) {
   c_movie->add_option("outdir", movie.dir, "Output folder of a run")->required();
   c_movie->add_option("--fps", movie.fps, "Frames per second (default: the run's render.fps)")
       ->check(CLI::Range(1, 120));
+  RenderOptions rend;
+  auto* c_render = cli.add_subcommand(
+      "render", "Render PNG frames (OUTDIR/frames/frame_NNNNNN.png) from OUTDIR/series.pvd");
+  c_render->add_option("outdir", rend.out, "Output folder of a run")->required();
+  c_render->add_option("--frame", rend.frame, "Only frame N of the series (counted from 0)")
+      ->check(CLI::NonNegativeNumber);
+  c_render->add_option("--color-by", rend.color_by,
+                       "Colour the fluid by a particle field (pressure, speed, ...)");
+  c_render->add_option("--width", rend.width, "Image width [px] (default 1280)")
+      ->check(CLI::Range(64, 8192));
+  c_render->add_option("--height", rend.height, "Image height [px] (default: domain aspect)")
+      ->check(CLI::Range(32, 8192));
+
+  PlotOptions plot;
+  auto* c_plot = cli.add_subcommand(
+      "plot", "Plot DI, velocity, distance and dP per cell against time (OUT/plots/*.png)");
+  c_plot->add_option("outdir", plot.runs, "Output folders of runs, overlaid")->required();
+  c_plot->add_option("--out", plot.out, "Folder for plots/ (default: the first OUTDIR)");
 
   try {
     cli.parse(argc, argv);
@@ -90,6 +108,8 @@ int main(int argc, char** argv) {
     if (*c_shape) return shapeCommand(shape);
     if (*c_sweep) return sweepCommand(sweep);
     if (*c_movie) return movieCommand(movie);
+    if (*c_render) return renderCommand(rend);
+    if (*c_plot) return plotCommand(plot);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;
