@@ -10,7 +10,9 @@
 
 #include "app/commands.hpp"
 #include "app/progress.hpp"
+#include "app/movie.hpp"
 #include "app/run_output.hpp"
+#include "render/plots.hpp"
 #include "solver/checkpoint.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
@@ -90,6 +92,22 @@ int keysCommand() {
   return kExitOk;
 }
 
+// After the files are closed: the plots of the per-cell diagnostics and the movie, as the scene
+// asks. Their errors are reported; `strict` makes them an exception (a run that completed).
+void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict) {
+  try {
+    if (spec.plots && !spec.cells.empty()) {
+      render::writeRunPlots({out}, out);
+      std::fprintf(stderr, "rbcflow: plots in %s\n", (out / "plots").c_str());
+    }
+    if (spec.render_movie)
+      std::fprintf(stderr, "rbcflow: movie %s\n", encodeMovie(out, spec.render_fps).c_str());
+  } catch (const std::exception& e) {
+    if (strict) throw;
+    std::fprintf(stderr, "rbcflow: %s\n", e.what());
+  }
+}
+
 // The index of the first output row after time t: rows are at k * interval, k = 0, 1, ...
 std::uint64_t nextRow(double t, double interval) {
   std::uint64_t k = 1;
@@ -147,8 +165,15 @@ int runCommand(const RunOptions& o) {
       std::fprintf(stderr, "rbcflow: %s\n", e.what());
       return kExitBadInput;
     }
-    resume = RunOutput::Resume{sim.stepCount(), sim.time()};
   }
+  // Row k of the diagnostics is at t = k * interval; every frame_every-th row is also a frame.
+  // A restart at an output time writes that row again, from the restored state.
+  const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
+  std::uint64_t k = nextRow(sim.time(), interval);
+  const std::uint64_t first_row = ckpt && sim.time() != double(k - 1) * interval ? k : k - 1;
+  const std::uint64_t every_row = std::uint64_t(spec->frame_every);
+  if (ckpt) resume = RunOutput::Resume{sim.stepCount(), sim.time(),
+                                       std::size_t((first_row + every_row - 1) / every_row)};
   RunOutput output(out, *spec, resolved, resume);
   // Only now that the folder is known to be this scene's: a state file from an earlier failed
   // run would look like this run's, and the resolved scene is this run's.
@@ -161,25 +186,23 @@ int runCommand(const RunOptions& o) {
                sim.particles().size() - sim.particles().n_fluid, sim.derived().h, sim.derived().c0,
                ckpt ? (", restarted at t = " + std::to_string(sim.time()) + " s").c_str() : "");
 
-  // Row k of the diagnostics is at t = k * interval; every frame_every-th row is also a frame.
-  const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
   std::uint64_t last_row = ~std::uint64_t{0};
   auto emit = [&](std::uint64_t k) {
     if (sim.stepCount() == last_row) return;  // a failure on an output step must not repeat it
     last_row = sim.stepCount();
-    if (k % std::uint64_t(spec->frame_every) == 0) output.frame(takeSnapshot(sim, fingerprint));
+    if (k % every_row == 0) output.frame(takeSnapshot(sim, fingerprint));
     else output.row(sim.diagnostics(), sim.cellDiagnostics());
   };
-  // Row 0 at t = 0; a restart at an output time writes that row again from the restored state.
-  std::uint64_t k = nextRow(sim.time(), interval);
-  if (!ckpt || sim.time() == double(k - 1) * interval) emit(k - 1);
+  if (first_row < k) emit(first_row);
 
   // Step to each output time; Ctrl-C stops between steps with every file closed and valid.
   Progress progress(spec->end_time, sim.time(), sim.stepCount());
   const std::uint64_t every = std::uint64_t(spec->checkpoint_interval);
   bool ok = true;
   while (sim.time() < spec->end_time && ok && !g_interrupted) {
-    const double t_out = std::min(spec->end_time, double(k) * interval);
+    // The last row is at the end time, also when k * interval misses it by a rounding error.
+    const double t_k = double(k) * interval;
+    const double t_out = t_k >= spec->end_time * (1 - 1e-12) ? spec->end_time : t_k;
     while (sim.time() < t_out && !g_interrupted) {
       if (!(ok = sim.stepToward(t_out))) break;
       if (every > 0 && sim.stepCount() % every == 0)
@@ -197,6 +220,7 @@ int runCommand(const RunOptions& o) {
     output.checkpoint({resolved, "diverged: " + f.message(), sim.lastGood(), sim.particles().kind},
                       "last_good.h5");
     output.close("diverged: " + f.message());
+    plotsAndMovie(out, *spec, false);
     std::fprintf(stderr, "rbcflow: numerical failure: %s\n  last good state (step %llu, t = %g s) "
                  "saved in %s (rbcflow run --restart continues from it)\n", f.message().c_str(),
                  static_cast<unsigned long long>(sim.lastGood().step), sim.lastGood().t,
@@ -207,6 +231,7 @@ int runCommand(const RunOptions& o) {
     emit(k);
     output.checkpoint(makeCheckpoint(sim, resolved, "interrupted"));
     output.close("interrupted at t = " + std::to_string(sim.time()) + " s");
+    plotsAndMovie(out, *spec, false);
     std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid; "
                  "rbcflow run --restart %s continues\n", sim.time(),
                  (out / "diagnostics.h5").c_str(), (out / "checkpoint.h5").c_str());
@@ -214,6 +239,7 @@ int runCommand(const RunOptions& o) {
   }
   output.checkpoint(makeCheckpoint(sim, resolved, "final"));
   output.close("complete");
+  plotsAndMovie(out, *spec, true);
   const GlobalDiagnostics g = sim.diagnostics();
   printCellSummary(sim);
   std::fprintf(stderr, "rbcflow: done, t = %g s in %llu steps; flow rate %g m^2/s, max |rho/rho0-1| "

@@ -3,7 +3,12 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
+
+#include <vtkPolyData.h>
+
+#include "render/polydata.hpp"
 
 #include "solver/scene_params.hpp"
 #include "solver/scene_parse.hpp"
@@ -65,6 +70,18 @@ RunOutput::RunOutput(const fs::path& dir, const SceneSpec& spec, const std::stri
     const std::optional<std::uint64_t> last = resume ? std::optional(resume->step) : std::nullopt;
     fields_ = std::make_unique<FieldsFile>((dir / "fields.h5").string(), scene, fields, last);
   }
+  if (spec.render_frames) {
+    png_ = true;
+    style_.width = spec.render_width;
+    style_.height = spec.render_height;
+    style_.color_by = spec.render_color_by;
+    if (!style_.color_by.empty()) png_fields_.push_back(style_.color_by);
+    png_index_ = resume ? resume->frames : 0;
+    std::error_code ec;
+    fs::create_directories(dir / "frames", ec);
+    if (ec) throw std::runtime_error((dir / "frames").string() + ": cannot create folder (" +
+                                     ec.message() + ")");
+  }
 }
 
 RunOutput::~RunOutput() {
@@ -85,7 +102,19 @@ void RunOutput::frame(FrameSnapshot s) {
     diag_.append(s.global, s.cells);
     if (vtp_) vtp_->write(s);
     if (fields_) fields_->append(s);
+    if (png_) writePng(s);
   });
+}
+
+// One PNG frame; the context and renderer are made here, on the writer thread, the first time.
+void RunOutput::writePng(const FrameSnapshot& s) {
+  if (!renderer_) {
+    gl_ = std::make_unique<render::OffscreenContext>();
+    renderer_ = std::make_unique<render::FrameRenderer>(*gl_);
+  }
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06zu.png", png_index_++);
+  renderer_->writePng(render::toPolyData(s, png_fields_), style_, dir_ / "frames" / name);
 }
 
 void RunOutput::checkpoint(Checkpoint c, const std::string& name) {
@@ -104,6 +133,13 @@ void RunOutput::close(const std::string& status) {
       if (!first) first = std::current_exception();
     }
   };
+  // The GL objects belong to the writer thread: they are released there.
+  if (renderer_) attempt([&] {
+      thread_.post([this] {
+        renderer_.reset();
+        gl_.reset();
+      });
+    });
   attempt([&] { thread_.finish(); });
   std::string final_status = status;
   if (first) try {

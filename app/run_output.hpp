@@ -2,7 +2,8 @@
 //   diagnostics.h5      a row per output time (global and per-cell series)
 //   series.pvd, vtk/    a .vtp frame every output.frame_every rows (output.vtk)
 //   fields.h5           the same frames' particle fields (output.h5_fields)
-//   frames/             PNG frames (render.frames), rendered on the writer thread
+//   frames/             PNG frames (render.frames), rendered on the writer thread, numbered
+//                       frame_NNNNNN.png by frame index as `rbcflow render` numbers them
 //   checkpoint.h5       the latest checkpoint
 // The stepping thread only takes snapshots and posts them; writer errors come back as
 // std::runtime_error from the next call.
@@ -18,6 +19,8 @@
 #include "solver/h5_fields.hpp"
 #include "solver/h5_output.hpp"
 #include "solver/snapshot.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/offscreen.hpp"
 #include "render/vtp_series.hpp"
 
 namespace rbcflow::app {
@@ -29,6 +32,7 @@ class RunOutput {
   struct Resume {
     std::uint64_t step;
     double t;
+    std::size_t frames;  // frames the run wrote before that point (PNG numbering continues)
   };
   RunOutput(const std::filesystem::path& dir, const SceneSpec& spec, const std::string& scene,
             std::optional<Resume> resume);
@@ -48,11 +52,20 @@ class RunOutput {
   std::size_t framesWritten() const { return frames_; }
 
  private:
+  void writePng(const FrameSnapshot& s);
+
   std::filesystem::path dir_;
   std::string scene_;
   DiagnosticsFile diag_;
   std::unique_ptr<render::VtpSeries> vtp_;
   std::unique_ptr<FieldsFile> fields_;
+  // PNG frames (render.frames): the GL context is made on the writer thread, at the first frame.
+  bool png_ = false;
+  render::FrameStyle style_;
+  std::vector<std::string> png_fields_;  // what the renderer needs in its polydata
+  std::unique_ptr<render::OffscreenContext> gl_;
+  std::unique_ptr<render::FrameRenderer> renderer_;
+  std::size_t png_index_ = 0;
   std::size_t frames_ = 0;
   bool closed_ = false;
   WriterThread thread_;  // last: joined before the files above are destroyed
