@@ -97,7 +97,8 @@ int keysCommand() {
 void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict) {
   try {
     if (spec.plots && !spec.cells.empty()) {
-      render::writeRunPlots({out}, out);
+      for (const std::string& note : render::writeRunPlots({out}, out))
+        std::fprintf(stderr, "rbcflow: %s\n", note.c_str());
       std::fprintf(stderr, "rbcflow: plots in %s\n", (out / "plots").c_str());
     }
     if (spec.render_movie)

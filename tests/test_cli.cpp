@@ -255,3 +255,52 @@ TEST(Cli, RestartIntoAnotherScenesFolderIsRefused) {
   // Its own folder continues, with a later end time.
   EXPECT_EQ(run("run --restart " + (a / "checkpoint.h5").string() + " --set time.end=0.06"), 0);
 }
+
+// Output issue, "done when": a run with cells and --movie leaves a .pvd series, diagnostics.h5,
+// PNG frames, an .mp4 and the plots; a restart continues the frame numbering.
+TEST(Cli, MovieRunWritesFramesMovieAndPlotsAndRestartContinuesThem) {
+  const fs::path out = scratch("movie_run");
+  fs::create_directories(out);
+  // A small cell (r_c = 1.95 um) in a 10 x 7 um channel, driven by a body force.
+  std::ofstream(out / "cell.toml") << R"(
+[scene]
+name = "small_cell"
+[domain]
+length = 1e-5
+height = 7e-6
+dx = 2e-7
+[boundary.left]
+type = "periodic"
+[boundary.right]
+type = "periodic"
+[drive]
+body_force = [2e4, 0.0]
+[sph]
+expected_speed = 0.02
+[time]
+end = 2e-6
+[output]
+interval = 5e-7
+[[cells]]
+center = [5e-6, 3.5e-6]
+radius = 1.95e-6
+)";
+  const fs::path log = out / "log";
+  ASSERT_EQ(exitCode(start({"run", (out / "cell.toml").string(), "--movie", "--out",
+                            (out / "run").string()}, log)), 0) << text(log);
+  const fs::path run_dir = out / "run";
+  for (const char* f : {"series.pvd", "diagnostics.h5", "movie.mp4", "checkpoint.h5",
+                        "plots/di.png", "plots/velocity.png", "plots/dp.png"})
+    EXPECT_TRUE(fs::exists(run_dir / f)) << f;
+  // One cell has no next cell: no distance plot, and the run says so.
+  EXPECT_FALSE(fs::exists(run_dir / "plots/distance.png"));
+  EXPECT_NE(text(log).find("distance.png not written"), std::string::npos) << text(log);
+  // Rows at t = 0, 0.5, 1, 1.5, 2 us: five frames, numbered from 0.
+  EXPECT_TRUE(fs::exists(run_dir / "frames/frame_000004.png"));
+  EXPECT_FALSE(fs::exists(run_dir / "frames/frame_000005.png"));
+  // Continued to 3 us: frames 5 and 6 follow (the row at 2 us is written again as frame 4).
+  ASSERT_EQ(exitCode(start({"run", "--restart", (run_dir / "checkpoint.h5").string(), "--set",
+                            "time.end=3e-6"}, log)), 0) << text(log);
+  EXPECT_TRUE(fs::exists(run_dir / "frames/frame_000006.png"));
+  EXPECT_FALSE(fs::exists(run_dir / "frames/frame_000007.png"));
+}
