@@ -37,7 +37,7 @@ SceneSpec benchScene(int columns) {
 }
 
 // The cost of output: the same `frames * every` steps from the same state, once without output
-// and once with a frame (diagnostics row, .vtp, fields.h5) every `every` steps handed to the
+// and once with a frame (diagnostics row, .vtp, fields.h5, PNG) every `every` steps handed to the
 // writer thread, which writes while the solver steps on; the wait for the last write counts.
 // Returns (time with) / (time without) - 1.
 nlohmann::json outputOverhead(int threads, int every, int frames) {
@@ -45,6 +45,7 @@ nlohmann::json outputOverhead(int threads, int every, int frames) {
   using clock = std::chrono::steady_clock;
   SceneSpec spec = benchScene(256);
   spec.h5_fields = true;
+  spec.render_frames = true;
   const std::string scene = writeSceneToml(spec);
   const fs::path dir = fs::temp_directory_path() / ("rbcflow_bench_output_" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -130,7 +131,7 @@ int benchCommand(const BenchOptions& o) {
       const nlohmann::json out = outputOverhead(threads, o.output_every, 3);
       if (o.json) std::printf("%s\n", out.dump().c_str());
       else
-        std::printf("  output every %d steps (diagnostics, .vtp, fields.h5 on the writer thread): "
+        std::printf("  output every %d steps (diagnostics, .vtp, fields.h5, PNG on the writer thread): "
                     "%+.1f %% run time\n", o.output_every, 100 * out["overhead"].get<double>());
       std::fflush(stdout);
     }
