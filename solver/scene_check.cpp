@@ -489,11 +489,12 @@ void checkOutput(Report& r, const SceneSpec& s) {
   for (const std::string& name : splitFieldList(s.fields))
     if (!findParticleField(name))
       r.add("output.fields", "unknown field '" + name + "' (known: " + known() + ")");
+  // Any field but the particle labels; a vector field colours by its norm (as rbcflow render).
   if (!s.render_color_by.empty()) {
     const FieldInfo* f = findParticleField(s.render_color_by);
-    if (!f || f->components != 1)
-      r.add("render.color_by", "'" + s.render_color_by + "' is not a scalar particle field (known: " +
-                                   known() + "; 'speed' for the velocity's magnitude)");
+    if (!f || f->name == "kind" || f->name == "cell")
+      r.add("render.color_by", "'" + s.render_color_by + "' cannot colour a frame: use a field other "
+                               "than kind and cell (known: " + known() + ")");
   }
   if (s.render_movie && !s.render_frames)
     r.add("render.movie", "a movie needs the PNG frames: set render.frames = true too");

@@ -450,8 +450,8 @@ std::vector<ParamInfo> buildTable() {
                   .field([](auto& s) -> auto& { return s.render_height; }));
   t.push_back(Entry("render.color_by", ParamType::String, "-")
                   .byDefault("\"\"")
-                  .doc("particle field to colour the fluid by (e.g. pressure, speed); empty = "
-                       "phase colours")
+                  .doc("particle field to colour the fluid by (pressure, speed, velocity by its norm, "
+                       "...); empty = phase colours")
                   .field([](auto& s) -> auto& { return s.render_color_by; }));
   t.push_back(Entry("render.fps", ParamType::Int, "1/s")
                   .range(closed(1, 120))

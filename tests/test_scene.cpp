@@ -1330,10 +1330,11 @@ TEST(SceneCheck, UnknownOutputFieldIsRejectedWithTheKnownOnes) {
       << e.format();
 }
 
-TEST(SceneCheck, ColourByAVectorFieldIsRejected) {
-  const SceneError e = onlyCheckError(checkErrors("[render]\ncolor_by = \"velocity\"\n"));
+TEST(SceneCheck, ColourByALabelFieldIsRejected) {
+  const SceneError e = onlyCheckError(checkErrors("[render]\ncolor_by = \"cell\"\n"));
   EXPECT_EQ(e.key, "render.color_by");
-  EXPECT_NE(e.reason.find("not a scalar particle field"), std::string::npos) << e.reason;
+  EXPECT_NE(e.reason.find("cannot colour a frame"), std::string::npos) << e.reason;
+  EXPECT_TRUE(checkErrors("[render]\ncolor_by = \"velocity\"\n").empty());
 }
 
 TEST(SceneCheck, MovieWithoutFramesIsRejected) {
