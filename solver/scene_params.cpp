@@ -336,12 +336,14 @@ std::vector<ParamInfo> buildTable() {
                   .range(above(0))
                   .byDefault("5e-08")
                   .doc("stretching constant K_l (paper Eq. 1)")
+                  .live()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.k_l; }));
   t.push_back(Entry("cells[].area_stiffness", ParamType::Double, "J/m")
                   .range(above(0))
                   .byDefault("1e-05")
                   .doc("area penalty constant K_s (paper Eq. 3)")
+                  .live()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.k_s; }));
 

@@ -11,6 +11,7 @@
 
 #include "solver/eos.hpp"
 #include "solver/reduce.hpp"
+#include "solver/scene_params.hpp"
 
 namespace rbcflow {
 
@@ -316,6 +317,38 @@ void Simulation::restore(const DynamicState& s) {
 void Simulation::refresh() {
   v_eval_ = p_.v;
   nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  computeForces();
+}
+
+void Simulation::applyLiveParameters(const SceneSpec& s) {
+  // Refuse a change the particles would have to be reseeded for, before touching anything.
+  for (const ParamInfo& k : sceneParams()) {
+    if (k.live_editable) continue;
+    const std::size_t n = paramElements(k, spec_);
+    if (paramElements(k, s) != n)
+      throw std::invalid_argument(k.array() + ": the number of elements differs");
+    for (std::size_t e = 0; e < n; ++e)
+      if (k.get(spec_, e) != k.get(s, e))
+        throw std::invalid_argument(k.elementKey(e) + " is not live-editable");
+  }
+  // The scene and everything derived from it (c0 depends on the viscosities and the drive).
+  spec_ = s;
+  d_ = derive(spec_);
+  // Per-particle constants of each phase; walls carry the plasma's (see seed()).
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const PhaseSpec& ph = p_.kind[i] == Kind::Membrane    ? spec_.membrane
+                          : p_.kind[i] == Kind::Cytoplasm ? spec_.cytoplasm
+                                                          : spec_.plasma;
+    p_.mu[i] = ph.viscosity;
+    p_.eos_b[i] = ph.density * d_.c0 * d_.c0 / 7.0;
+  }
+  // Ring stiffnesses; rest length and target area follow the geometry, which is unchanged.
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    cells_[c].params.k_l = spec_.cells[c].k_l;
+    cells_[c].params.k_b = spec_.cells[c].k_b;
+    cells_[c].params.k_s = spec_.cells[c].k_s;
+  }
+  // a(n), pressures and cell energies with the new values, from the same positions and v_eval.
   computeForces();
 }
 

@@ -139,6 +139,13 @@ class Simulation {
   Particles& state() { return p_; }
   // Rebuild the neighbour lists and recompute density, pressure and forces from the state.
   void refresh();
+  // Take the live-editable parameters of `s` (keys the table marks live_editable: stiffnesses,
+  // viscosities, the drive) in place, without reseeding. `s` must have passed checkScene() and
+  // differ from spec() only in such keys; otherwise std::invalid_argument names the first other
+  // key that differs and nothing changes. The derived values follow (sound speed and EOS
+  // stiffness, the time-step limits), and the forces are recomputed from the current state, so
+  // the next step and the cell energies use the new values; t, step and lastGood() are kept.
+  void applyLiveParameters(const SceneSpec& s);
   const SceneSpec& spec() const { return spec_; }
   const Derived& derived() const { return d_; }
   const Box& box() const { return box_; }

@@ -67,3 +67,40 @@ TEST(Cells, NextCellDistanceIsMeasuredDownstreamAcrossThePeriodicBoundary) {
   EXPECT_NEAR(d[0].next_distance, 5e-6, 1e-9);   // trailing -> leading
   EXPECT_NEAR(d[1].next_distance, 15e-6, 1e-9);  // leading -> trailing through x = L
 }
+
+// Live parameters change in place: same state, time and step; the bending energy of the same
+// shape doubles with K_b (paper Eq. 2 is linear in K_b), viscosity reaches the particles. A
+// geometric change is refused with its key and changes nothing.
+TEST(Cells, LiveParametersApplyInPlaceAndGeometryIsRefused) {
+  Simulation sim(cellAtRest());
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(sim.step());
+  const std::vector<Vec2> x = sim.particles().x;
+  const double bend = sim.cells()[0].energy.bend, t = sim.time();
+  SceneSpec s = sim.spec();
+  s.cells[0].k_b *= 2;
+  s.plasma.viscosity = 2e-3;
+  sim.applyLiveParameters(s);
+  EXPECT_EQ(sim.stepCount(), 3u);
+  EXPECT_EQ(sim.time(), t);
+  EXPECT_EQ(sim.particles().x, x);
+  EXPECT_EQ(sim.cells()[0].params.k_b, s.cells[0].k_b);
+  EXPECT_NEAR(sim.cells()[0].energy.bend / bend, 2.0, 1e-12);
+  const Particles& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kind[i] == Kind::Plasma) {
+      ASSERT_EQ(p.mu[i], 2e-3) << i;
+    }
+  }
+
+  SceneSpec moved = sim.spec();
+  moved.cells[0].radius = 2e-6;
+  moved.cells[0].k_b *= 2;
+  try {
+    sim.applyLiveParameters(moved);
+    ADD_FAILURE() << "a radius change was applied in place";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cells[0].radius"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(sim.cells()[0].params.k_b, s.cells[0].k_b);
+  EXPECT_EQ(sim.spec().cells[0].radius, s.cells[0].radius);
+}

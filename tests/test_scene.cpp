@@ -228,7 +228,13 @@ TEST(SceneParams, GuiFlagsMarkViscosityAndBodyForceLiveAndGeometryRebuild) {
 }
 
 TEST(SceneParams, CellStiffnessIsLiveAndCellGeometryRebuilds) {
-  EXPECT_TRUE(findSceneParam("cells[].bending_stiffness")->live_editable);
+  // All three ring stiffnesses apply in place (Simulation::applyLiveParameters); none is
+  // geometry.
+  for (const char* key : {"cells[].bending_stiffness", "cells[].stretching_stiffness",
+                          "cells[].area_stiffness"}) {
+    EXPECT_TRUE(findSceneParam(key)->live_editable) << key;
+    EXPECT_FALSE(findSceneParam(key)->needs_rebuild) << key;
+  }
   for (const char* key : {"cells[].center", "cells[].radius", "cells[].area_ratio",
                           "cells[].orientation", "stenosis.throat", "fluid.membrane.density"})
     EXPECT_TRUE(findSceneParam(key)->needs_rebuild) << key;
