@@ -16,6 +16,7 @@ add_executable(rbcflow_tests
   test_scene.cpp
   test_simulation.cpp
   test_study.cpp
+  test_worker.cpp
 )
 target_link_libraries(rbcflow_tests PRIVATE rbcflow_app GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE
