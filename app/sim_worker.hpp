@@ -97,7 +97,8 @@ class SimWorker {
   // The latest value of the mailbox (never null). Holds a lock only for a pointer copy.
   std::shared_ptr<const Published> latest() const;
   // The first value for which `pred` holds, waiting at most `timeout` for new ones; the latest
-  // value when the time is up (check it again).
+  // value when the time is up (check it again). `pred` runs under the mailbox lock: keep it to
+  // a few comparisons, the worker waits for it to publish.
   std::shared_ptr<const Published> waitUntil(const std::function<bool(const Published&)>& pred,
                                              std::chrono::milliseconds timeout) const;
   // waitUntil(sequence >= seq).
