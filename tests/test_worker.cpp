@@ -107,6 +107,20 @@ TEST(Worker, PauseRunSingleStepAndResetControlTheStepCount) {
   EXPECT_EQ(reset->state, WorkerState::Paused);
 }
 
+// A reset while running publishes t = 0 before the next step and keeps running.
+TEST(Worker, ResetWhileRunningRestartsFromTimeZeroAndKeepsRunning) {
+  SimWorker w(drivenCell());
+  ASSERT_TRUE(w.run().get().ok);
+  untilStep(w, 5);
+  const auto reset = shown(w, w.reset().get());
+  EXPECT_EQ(reset->build, 2u);
+  EXPECT_EQ(reset->frame.step, 0u);
+  EXPECT_EQ(reset->state, WorkerState::Running);
+  const auto again =
+      w.waitUntil([](const Published& p) { return p.build == 2 && p.frame.step >= 3; }, kTimeout);
+  EXPECT_GE(again->frame.step, 3u);
+}
+
 // Publishing after every step: the reader may skip values (latest wins) but never sees one out
 // of order, and each is a whole step (its diagnostics agree with its step and time).
 TEST(Worker, SnapshotsArriveInOrderAndWhole) {
