@@ -31,8 +31,6 @@ std::optional<SceneSpec> checked(ParseResult r, const std::string& source) {
   if (r.spec) {
     auto more = checkScene(*r.spec);
     errors.insert(errors.end(), more.begin(), more.end());
-    auto unsupported = unsupportedFeatures(*r.spec);
-    errors.insert(errors.end(), unsupported.begin(), unsupported.end());
   }
   for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
   if (!errors.empty()) {

@@ -37,21 +37,6 @@ class StageTimer {
 
 }  // namespace
 
-std::vector<SceneError> unsupportedFeatures(const SceneSpec& s) {
-  std::vector<SceneError> out;
-  if (s.stenosis_throat > 0) {
-    SceneError e;
-    e.file = s.source_file;
-    e.key = "stenosis.throat";
-    if (auto it = s.positions.find(e.key); it != s.positions.end())
-      e.line = it->second.line, e.column = it->second.column;
-    e.reason = "stenosed walls are not built by this version of the solver yet (only straight "
-               "channels); use stenosis.throat = 0";
-    out.push_back(e);
-  }
-  return out;
-}
-
 std::string Failure::message() const {
   std::ostringstream o;
   o << reason << ": " << kindName(kind) << " particle " << index << " at (" << x.x() << ", "
@@ -148,6 +133,11 @@ void Simulation::seed() {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const Vec2 q((i + 0.5) * dx, (j + 0.5) * dx);
+      // A constriction leaves the lattice points within half a spacing of its surface empty.
+      const double rise = wallRise(q.x());
+      if (rise > 0 && (q.y() < rise + 0.5 * dx - 1e-9 * dx ||
+                       q.y() > spec_.height - rise - 0.5 * dx + 1e-9 * dx))
+        continue;
       bool near = false;
       for (const Vec2& m : mx) near |= box_.separation(q, m).squaredNorm() < keep_out2;
       if (near) continue;
@@ -165,17 +155,24 @@ void Simulation::seed() {
   std::vector<std::uint8_t> wside;
   std::vector<double> wdepth;
   // Bottom and top walls (they also own the corners of a closed box).
+  // Under a constriction the wall particles are the lattice points just behind the raised
+  // surface, one layer more where it slopes, so that the support stays covered.
   if (wall_y) {
     const int i0 = wall_x ? -nl : 0, i1 = wall_x ? nx + nl : nx;
-    for (int k = 0; k < nl; ++k)
-      for (int i = i0; i < i1; ++i) {
-        wx.emplace_back((i + 0.5) * dx, -(k + 0.5) * dx);
+    for (int i = i0; i < i1; ++i) {
+      const double x = (i + 0.5) * dx, rise = wallRise(x);
+      const int layers = rise > 0 ? nl + 1 : nl;
+      const int j0 = static_cast<int>(std::floor(rise / dx - 0.5 + 1e-9));  // highest row below
+      for (int k = 0; k < layers; ++k) {
+        const Vec2 b(x, (j0 - k + 0.5) * dx), t(x, spec_.height - (j0 - k + 0.5) * dx);
+        wx.push_back(b);
         wside.push_back(kBottom);
-        wdepth.push_back((k + 0.5) * dx);
-        wx.emplace_back((i + 0.5) * dx, spec_.height + (k + 0.5) * dx);
+        wdepth.push_back(-signedWallDistance(b, kBottom));
+        wx.push_back(t);
         wside.push_back(kTop);
-        wdepth.push_back((k + 0.5) * dx);
+        wdepth.push_back(-signedWallDistance(t, kTop));
       }
+    }
   }
   // Left and right walls.
   if (wall_x) {
@@ -525,15 +522,43 @@ void Simulation::wallPressureStage() {
 // Distance of particle i from the surface of wall `side`, floored at half a spacing (where the
 // first fluid row starts) so the extrapolated wall velocity stays bounded.
 double Simulation::wallDistance(std::size_t i, int side) const {
-  const Vec2& x = p_.x[i];
-  double d = 0;
+  return std::max(signedWallDistance(p_.x[i], side), 0.5 * spec_.dx);
+}
+
+// How far the bottom wall surface is raised at x (the top one is lowered by the same): the
+// cosine constriction of model.md §4, (D - d)/4 (1 + cos(2 pi (x - center) / length)) inside
+// |x - center| < length/2, zero elsewhere and in a straight channel.
+double Simulation::wallRise(double x) const {
+  if (spec_.stenosis_throat <= 0) return 0;
+  const double u = x - spec_.stenosis_center;
+  if (std::abs(u) >= 0.5 * spec_.stenosis_length) return 0;
+  return 0.25 * (spec_.height - spec_.stenosis_throat) *
+         (1 + std::cos(2 * std::numbers::pi * u / spec_.stenosis_length));
+}
+
+// Distance of a point in front of wall `side` from its surface (negative behind it). For a
+// constricted wall the vertical gap is scaled by the cosine of the wall's slope.
+double Simulation::signedWallDistance(const Vec2& x, int side) const {
   switch (side) {
-    case kLeft: d = x.x(); break;
-    case kRight: d = spec_.length - x.x(); break;
-    case kBottom: d = x.y(); break;
-    default: d = spec_.height - x.y(); break;
+    case kLeft: return x.x();
+    case kRight: return spec_.length - x.x();
+    default: break;
   }
-  return std::max(d, 0.5 * spec_.dx);
+  const double rise = wallRise(x.x());
+  const double gap = side == kBottom ? x.y() - rise : spec_.height - rise - x.y();
+  if (spec_.stenosis_throat <= 0) return gap;
+  const double e = 1e-3 * spec_.dx;
+  const double slope = (wallRise(x.x() + e) - wallRise(x.x() - e)) / (2 * e);
+  return gap / std::sqrt(1 + slope * slope);
+}
+
+// True when x is more than half a spacing inside a wall (past the first wall layer).
+bool Simulation::insideWall(const Vec2& x) const {
+  const double tol = -0.5 * spec_.dx;
+  if (!box_.periodic[0] && (signedWallDistance(x, kLeft) < tol || signedWallDistance(x, kRight) < tol))
+    return true;
+  return !box_.periodic[1] &&
+         (signedWallDistance(x, kBottom) < tol || signedWallDistance(x, kTop) < tol);
 }
 
 // Momentum (paper Eq. 5, corrected as in model.md §2):
@@ -562,7 +587,11 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
     const std::size_t w = j - nf;
     const int side = p_.wall_side[w];
     const Vec2& vw = wall_velocity_[side];
-    vj = vw - (p_.wall_depth[w] / wallDistance(i, side)) * (vi - vw);
+    // The mirror ratio d_j / d_i is capped at 3, its largest value on a flat wall (d_i = dx/2,
+    // d_j = 3dx/2): deeper layers under a sloping wall would otherwise multiply the viscous
+    // coupling and break the explicit viscous time-step limit.
+    const double ratio = std::min(p_.wall_depth[w] / wallDistance(i, side), 3.0);
+    vj = vw - ratio * (vi - vw);
     muj = p_.mu[i];
     kappa = p_.kappa[i];
   }
@@ -736,11 +765,7 @@ bool Simulation::healthStage() {
     }
     // Inside a wall: past the surface by more than half a spacing, i.e. beyond the first layer
     // of wall particles (the surface itself is not a hard boundary in SPH).
-    bool outside = false;
-    const double tol = 0.5 * spec_.dx;
-    if (!box_.periodic[0]) outside |= x.x() < -tol || x.x() > spec_.length + tol;
-    if (!box_.periodic[1]) outside |= x.y() < -tol || x.y() > spec_.height + tol;
-    if (outside) {
+    if (insideWall(x)) {
       failure_ = describe(i, "entered a wall");
       return false;
     }
@@ -896,12 +921,7 @@ std::size_t Simulation::leaks() const {
       const Vec2& ref = rings[c][0];
       if (insidePolygon(rings[c], ref + box_.separation(p_.x[i], ref))) in = static_cast<std::int32_t>(c);
     }
-    const Vec2& x = p_.x[i];
-    const double tol = 0.5 * spec_.dx;
-    const bool in_wall =
-        (!box_.periodic[0] && (x.x() < -tol || x.x() > spec_.length + tol)) ||
-        (!box_.periodic[1] && (x.y() < -tol || x.y() > spec_.height + tol));
-    count += in != p_.cell[i] || in_wall;
+    count += in != p_.cell[i] || insideWall(p_.x[i]);
   }
   return count;
 }

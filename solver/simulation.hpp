@@ -15,7 +15,6 @@
 #include "solver/membrane.hpp"
 #include "solver/neighbor_list.hpp"
 #include "solver/particles.hpp"
-#include "solver/scene_error.hpp"
 #include "solver/scene_spec.hpp"
 
 namespace rbcflow {
@@ -96,10 +95,6 @@ struct DynamicState {
   std::vector<MembraneEnergy> cell_energy;
 };
 
-// Scene features the format accepts but this Simulation cannot build yet; a scene that uses one
-// is rejected before anything runs (rbcflow check and run report these with the scene errors).
-std::vector<SceneError> unsupportedFeatures(const SceneSpec& s);
-
 class Simulation {
  public:
   // `spec` must have passed checkScene().
@@ -169,6 +164,9 @@ class Simulation {
   void copyState(DynamicState& s) const;
   Failure describe(std::size_t i, const std::string& reason) const;
   double wallDistance(std::size_t i, int side) const;
+  double wallRise(double x) const;
+  double signedWallDistance(const Vec2& x, int side) const;
+  bool insideWall(const Vec2& x) const;
   PairAccel pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const;
 
   SceneSpec spec_;

@@ -729,7 +729,7 @@ TEST(SceneCheck, ShippedScenesParseAndCheckClean) {
   std::sort(names.begin(), names.end());
   for (const char* expected :
        {"capillary_one_cell.toml", "capillary_three_cells.toml", "capillary_two_cells.toml",
-        "couette.toml", "poiseuille.toml", "shear_s06.toml"})
+        "couette.toml", "poiseuille.toml", "shear_s06.toml", "stenosis_two_cells.toml"})
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   for (const std::string& name : names) {
     const ParseResult r = parseSceneFile(kScenes + "/" + name);
@@ -774,7 +774,19 @@ TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
   }
 }
 
-TEST(SceneCheck, ShearSceneIsTheIssuesSetUp) {
+TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
+  const ParseResult st = parseSceneFile(kScenes + "/stenosis_two_cells.toml");
+  ASSERT_TRUE(st.ok()) << formatAll(st.errors);
+  EXPECT_EQ(st.spec->length, 6e-5);
+  EXPECT_EQ(st.spec->height, 9.6e-6);
+  EXPECT_EQ(st.spec->stenosis_throat, 5.6e-6);
+  EXPECT_EQ(st.spec->stenosis_length, 1e-5);
+  EXPECT_EQ(st.spec->stenosis_center, 3e-5);
+  EXPECT_EQ(st.spec->pressure_drop, 615.0);
+  ASSERT_EQ(st.spec->cells.size(), 2u);
+  EXPECT_EQ(st.spec->cells[0].center.x(), 3e-6);
+  EXPECT_EQ(st.spec->cells[1].center.x(), 8e-6);
+
   const ParseResult sh = parseSceneFile(kScenes + "/shear_s06.toml");
   ASSERT_TRUE(sh.ok()) << formatAll(sh.errors);
   EXPECT_EQ(sh.spec->top.velocity, Vec2(2e-3, 0.0));

@@ -6,7 +6,6 @@
 
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
-#include "solver/simulation.hpp"
 #include "solver/study.hpp"
 
 using namespace rbcflow;
@@ -33,9 +32,7 @@ TEST(Study, ShippedStudiesHaveOnlyValidVariations) {
     for (const Variation& v : r.study.variations) {
       const ParseResult p = parseSceneFile(v.scene, v.overrides);
       ASSERT_TRUE(p.ok()) << v.name << ": " << p.errors[0].format();
-      auto errors = checkScene(*p.spec);
-      auto unsupported = unsupportedFeatures(*p.spec);
-      errors.insert(errors.end(), unsupported.begin(), unsupported.end());
+      const auto errors = checkScene(*p.spec);
       EXPECT_TRUE(errors.empty()) << v.name << ": " << errors[0].format();
       ++variations;
     }
