@@ -133,11 +133,10 @@ void Simulation::seed() {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const Vec2 q((i + 0.5) * dx, (j + 0.5) * dx);
-      // A constriction leaves the lattice points within half a spacing of its surface empty.
+      // Under a constriction the lattice points behind the raised surface are wall, every
+      // point in front of it fluid, so that no row is left empty next to a sloping wall.
       const double rise = wallRise(q.x());
-      if (rise > 0 && (q.y() < rise + 0.5 * dx - 1e-9 * dx ||
-                       q.y() > spec_.height - rise - 0.5 * dx + 1e-9 * dx))
-        continue;
+      if (rise > 0 && (q.y() <= rise || q.y() >= spec_.height - rise)) continue;
       bool near = false;
       for (const Vec2& m : mx) near |= box_.separation(q, m).squaredNorm() < keep_out2;
       if (near) continue;

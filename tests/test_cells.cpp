@@ -1,6 +1,8 @@
 // Cells in the fluid: seeding, rest, leaks, per-cell diagnostics (cells issue, acceptance b).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "solver/simulation.hpp"
 
 using namespace rbcflow;
@@ -87,6 +89,7 @@ SceneSpec stenosedChannel() {
   s.stenosis_throat = 5.6e-6;
   s.stenosis_length = 10e-6;
   s.stenosis_center = 10e-6;
+  if (const char* c = std::getenv("CFL")) s.cfl = std::atof(c);
   return s;
 }
 
