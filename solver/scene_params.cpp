@@ -371,6 +371,12 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("true")
                   .doc("normalise the Morris viscous sum by its discrete second moment")
                   .field([](auto& s) -> auto& { return s.viscous_correction; }));
+  t.push_back(Entry("sph.particle_shifting", ParamType::Double, "-")
+                  .range(closed(0.0, 10.0))
+                  .byDefault("4.0")
+                  .doc("particle shifting coefficient A where a stenosis narrows the channel: "
+                       "dr = -A h |v|max dt grad C (Sun et al. 2017: A = 4); 0 = off")
+                  .field([](auto& s) -> auto& { return s.particle_shifting; }));
   t.push_back(Entry("sph.neighbor_skin", ParamType::Double, "-")
                   .range(closed(0.0, 2.0))
                   .byDefault("0.3")

@@ -100,6 +100,7 @@ struct SceneSpec {
   double sound_speed_factor = 10.0; // c0 = sound_speed_factor * expected_speed [-]
   DensityMode density_mode = DensityMode::Summation;
   bool viscous_correction = true;   // normalise the Morris sum by its discrete second moment
+  double particle_shifting = 4.0;   // shifting coefficient A of docs/model.md; 0 = off [-]
   double neighbor_skin = 0.3;       // Verlet skin as a fraction of dx [-]
 
   // [time]

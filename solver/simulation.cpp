@@ -305,6 +305,9 @@ void Simulation::restore(const DynamicState& s) {
   p_.kappa = s.kappa;
   for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c].energy = s.cell_energy[c];
   nl_.build(s.x_at_build, p_.n_fluid, box_, d_.support + skin_);
+  // The shifting gradient is a function of the positions alone: recompute it (with the density,
+  // which comes out bitwise as saved) rather than store it.
+  densityStage();
   failure_.reset();
   saveGood();
 }
@@ -322,7 +325,7 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
-         bytes(vol_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) + bytes(g.v_eval) +
+         bytes(vol_) + bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) + bytes(g.v_eval) +
          bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) + nl_.memoryBytes();
 }
 
@@ -429,10 +432,15 @@ void Simulation::repulsionStage() {
 // Number-density summation rho_i = m_i sum_j W_ij (Hu & Adams form; includes i itself and the
 // walls), the Tait pressure, and the normalisation kappa_i of the Morris viscous sum:
 // kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
-// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i.
+// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i. Also the concentration
+// gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
+// neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
+// the lattice rows must merge and split, within a support of a stenosis' sloping walls, and not
+// within the support of a membrane node, where the gap the repulsion keeps open is part of the
+// equilibrium and shifting would push the fluid into the membrane.
 void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
-  const std::size_t nf = p_.n_fluid;
+  const std::size_t nm = p_.n_membrane, nf = p_.n_fluid;
   const double ih2 = kernel_.inv_h * kernel_.inv_h;
   const double eta2 = eta2_;
   const bool correct = spec_.viscous_correction;
@@ -446,11 +454,16 @@ void Simulation::densityStage() {
   }
   double* PF = pair_f_.data();
   double* PG = pair_g_.data();
+  grad_c_.resize(nf);
+  const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
+  const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
+                                 ? 0.5 * spec_.stenosis_length + d_.support
+                                 : -1.0;
   const MinImage mi(box_);
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < nl_.blocks(); ++b) {
     // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B], gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
     for (std::size_t l = 0; l < B; ++l) {
       const std::size_t i = std::min(b * B + l, nf - 1);
       xi[l] = X[2 * i];
@@ -472,6 +485,9 @@ void Simulation::densityStage() {
         PG[k] = g;
         sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
         sum_gr2[l] += g * r2;
+        gcx[l] += f * dx;
+        gcy[l] += f * dy;
+        w_mem[l] += j < nm ? w : 0.0;
       }
     }
     for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
@@ -485,7 +501,12 @@ void Simulation::densityStage() {
         cubicSplineTerms(r2, ih2, eta2, w, f, g);
         sum_w[l] += w;
         sum_gr2[l] += g * r2;
+        gcx[l] += f * dx;
+        gcy[l] += f * dy;
       }
+      const double u = mi.x(xi[l] - spec_.stenosis_center);
+      const bool shifted = std::abs(u) < shift_reach && w_mem[l] == 0;
+      grad_c_[i] = shifted ? Vec2(gc_scale * Vec2(gcx[l], gcy[l])) : Vec2::Zero();
       const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
       p_.rho[i] = p_.mass[i] * sw;
       p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
@@ -688,15 +709,20 @@ bool Simulation::step(double dt) {
   // next kick see the predicted v*(n+1) = v(n+1/2) + dt/2 a(n), which makes the velocity-dependent
   // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
   // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
+  // Plasma and cytoplasm are then shifted by -A h |v|max dt grad C (docs/model.md, particle
+  // shifting); membrane nodes move with their velocity only.
   {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
+    const std::size_t nm = p_.n_membrane;
+    const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       if (i < nf) {
         p_.v[i] += 0.5 * dt * p_.a[i];
         v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
         p_.x[i] += dt * p_.v[i];
+        if (i >= nm) p_.x[i] -= shift * grad_c_[i];
       } else {
         p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
       }

@@ -138,6 +138,9 @@ class Simulation {
   const Derived& derived() const { return d_; }
   const Box& box() const { return box_; }
   const NeighborList& neighbors() const { return nl_; }
+  // How far the bottom wall surface is raised at x (the top one is lowered by the same): the
+  // cosine constriction of docs/model.md, 0 outside it and in a straight channel [m].
+  double wallRise(double x) const;
 
   // Pressure and viscous acceleration of fluid particle i, summed by brute force over every
   // particle (no neighbour list): the reference for the vectorised stages, and what a failure
@@ -164,7 +167,6 @@ class Simulation {
   void copyState(DynamicState& s) const;
   Failure describe(std::size_t i, const std::string& reason) const;
   double wallDistance(std::size_t i, int side) const;
-  double wallRise(double x) const;
   double signedWallDistance(const Vec2& x, int side) const;
   bool insideWall(const Vec2& x) const;
   PairAccel pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const;
@@ -181,6 +183,7 @@ class Simulation {
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
   std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
+  std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
   std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]
