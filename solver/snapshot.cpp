@@ -1,6 +1,8 @@
 // FrameSnapshot construction and the particle field table.
 #include "solver/snapshot.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace rbcflow {
@@ -100,10 +102,27 @@ FrameSnapshot takeSnapshot(const Simulation& sim, std::uint64_t fingerprint) {
     s.membranes.push_back(std::move(m));
   }
 
-  // Walls: the surfaces on the domain edges that are walls (straight channels only).
+  // Walls: the surfaces on the domain edges that are walls. A stenosed bottom and top wall is
+  // the cosine profile sampled every dx/2: a chord of length s departs from the curve by at most
+  // kappa s^2 / 8, with the largest curvature kappa = (D - d)/4 (2 pi / length)^2; 0.5 nm for
+  // the paper's constriction at dx = 0.2 um, far below a spacing.
   const double L = spec.length, H = spec.height;
-  if (spec.bottom.type == SideType::Wall) s.walls.push_back({Vec2(0, 0), Vec2(L, 0)});
-  if (spec.top.type == SideType::Wall) s.walls.push_back({Vec2(0, H), Vec2(L, H)});
+  if (spec.stenosis_throat > 0) {
+    // (1e-9: a length that is a whole number of half spacings gains no sliver segment from
+    // round-off)
+    const int n = std::max(1, static_cast<int>(std::ceil(L / (0.5 * spec.dx) - 1e-9)));
+    std::vector<Vec2> bottom, top;
+    for (int k = 0; k <= n; ++k) {
+      const double x = L * k / n, rise = sim.wallRise(x);
+      bottom.emplace_back(x, rise);
+      top.emplace_back(x, H - rise);
+    }
+    s.walls.push_back(std::move(bottom));
+    s.walls.push_back(std::move(top));
+  } else {
+    if (spec.bottom.type == SideType::Wall) s.walls.push_back({Vec2(0, 0), Vec2(L, 0)});
+    if (spec.top.type == SideType::Wall) s.walls.push_back({Vec2(0, H), Vec2(L, H)});
+  }
   if (spec.left.type == SideType::Wall) s.walls.push_back({Vec2(0, 0), Vec2(0, H)});
   if (spec.right.type == SideType::Wall) s.walls.push_back({Vec2(L, 0), Vec2(L, H)});
 
