@@ -13,6 +13,7 @@ add_executable(rbcflow_tests
   test_output.cpp
   test_readme.cpp
   test_scene.cpp
+  test_stenosis.cpp
   test_simulation.cpp
   test_study.cpp
 )

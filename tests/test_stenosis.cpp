@@ -1,0 +1,144 @@
+// Stenosed capillary (model.md §4, paper §3.6): the wall profile, its particles and surfaces, and
+// mass conservation through the throat.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "solver/simulation.hpp"
+#include "solver/snapshot.hpp"
+
+using namespace rbcflow;
+
+namespace {
+
+// The paper's stenosis, shortened: a 20 um periodic channel, 9.6 um wide, narrowing to 5.6 um
+// over 10 um at x = 10 um, driven as the paper drives it by an inlet pressure band. 205 Pa over
+// 20 um is the paper's gradient (615 Pa over 60 um), so the speeds are the paper's, and the sound
+// speed is the paper scene's (c0^2 = 100 * 615 Pa / rho0, c0 = 7.75 m/s: sound_speed_factor
+// 10 sqrt(3) applied to this scene's 205 Pa), so that the fluid is as stiff as there.
+SceneSpec stenosedChannel() {
+  SceneSpec s;
+  s.dx = 0.2e-6;
+  s.length = 20e-6;
+  s.height = 9.6e-6;
+  s.left = s.right = {SideType::Periodic, {0, 0}};
+  s.drive_mode = DriveMode::InletBand;
+  s.pressure_drop = 205;
+  s.band_width = 1e-6;
+  s.expected_speed = 0.05;
+  s.sound_speed_factor = 10 * std::sqrt(3.0);
+  s.end_time = 1;
+  s.stenosis_throat = 5.6e-6;
+  s.stenosis_length = 10e-6;
+  s.stenosis_center = 10e-6;
+  return s;
+}
+
+// The bottom wall surface of stenosedChannel() at x, written out independently of the solver.
+double bottomSurface(double x) {
+  const double u = x - 10e-6;
+  return std::abs(u) < 5e-6 ? 1e-6 * (1 + std::cos(2 * std::numbers::pi * u / 10e-6)) : 0.0;
+}
+
+// Volume flux per unit depth through a slab of width 2 dx around x [m^2/s].
+double fluxAt(const Simulation& sim, double x) {
+  const Particles& p = sim.particles();
+  double q = 0;
+  for (std::size_t i = 0; i < p.n_fluid; ++i)
+    if (std::abs(p.x[i].x() - x) < sim.spec().dx) q += p.mass[i] / p.rho[i] * p.v[i].x();
+  return q / (2 * sim.spec().dx);
+}
+
+}  // namespace
+
+// Wall particles lie behind the cosine surface and fluid in front of it; together they fill the
+// lattice, so that no fluid particle starts with a hole in its kernel support.
+TEST(Stenosis, WallParticlesLieBehindTheSurfaceAndFluidFillsTheGap) {
+  Simulation sim(stenosedChannel());
+  const Particles& p = sim.particles();
+  const double H = 9.6e-6;
+  for (std::size_t i = p.n_fluid; i < p.size(); ++i) {
+    const Vec2& x = p.x[i];
+    const bool bottom = x.y() < 0.5 * H;
+    const double behind = bottom ? bottomSurface(x.x()) - x.y() : x.y() - (H - bottomSurface(x.x()));
+    EXPECT_GE(behind, 0.0) << "wall particle " << i << " at " << x.transpose();
+  }
+  double throat_lo = HUGE_VAL, throat_hi = -HUGE_VAL;
+  for (std::size_t i = 0; i < p.n_fluid; ++i) {
+    const Vec2& x = p.x[i];
+    EXPECT_GT(x.y(), bottomSurface(x.x())) << "fluid particle " << i;
+    EXPECT_LT(x.y(), H - bottomSurface(x.x())) << "fluid particle " << i;
+    if (std::abs(x.x() - 10e-6) < 0.2e-6) throat_lo = std::min(throat_lo, x.y()), throat_hi = std::max(throat_hi, x.y());
+    // Masses come from the initial number density (docs/model.md); a full support gives every
+    // particle the lattice value the wall particles carry (1e-12: summation round-off).
+    EXPECT_NEAR(p.mass[i] / p.mass[p.n_fluid], 1.0, 1e-12) << "fluid particle " << i << " at " << x.transpose();
+  }
+  // The first fluid rows at the throat lie within a spacing of the 2 um and 7.6 um surfaces.
+  EXPECT_GT(throat_lo, 2.0e-6);
+  EXPECT_LT(throat_lo, 2.0e-6 + 0.2e-6);
+  EXPECT_LT(throat_hi, 7.6e-6);
+  EXPECT_GT(throat_hi, 7.6e-6 - 0.2e-6);
+  EXPECT_EQ(sim.leaks(), 0u);
+}
+
+// Snapshots carry the stenosed surfaces as polylines sampled every dx/2 on the profile.
+TEST(Stenosis, SnapshotWallsFollowTheProfile) {
+  Simulation sim(stenosedChannel());
+  const FrameSnapshot s = takeSnapshot(sim, 0);
+  ASSERT_EQ(s.walls.size(), 2u);
+  for (int side = 0; side < 2; ++side) {
+    const std::vector<Vec2>& w = s.walls[side];
+    ASSERT_EQ(w.size(), 201u);  // 20 um / 0.1 um segments
+    EXPECT_EQ(w.front().x(), 0.0);
+    EXPECT_EQ(w.back().x(), 20e-6);
+    for (const Vec2& q : w) {
+      const double y = side == 0 ? bottomSurface(q.x()) : 9.6e-6 - bottomSurface(q.x());
+      EXPECT_NEAR(q.y(), y, 1e-15);  // the same formula: round-off only
+    }
+  }
+  EXPECT_NEAR(s.walls[0][100].y(), 2e-6, 1e-15);  // the throat, x = 10 um
+}
+
+// Mass conservation through the constriction at the default time.cfl = 1: once the flow has
+// developed, the time-averaged flux through the throat equals the flux in the wide channel, and
+// the run stays healthy: no failure, no fluid in the walls, a bounded density deviation.
+TEST(Stenosis, FluxThroughTheThroatEqualsTheFluxInTheWideChannel) {
+  Simulation sim(stenosedChannel());
+  ASSERT_EQ(sim.spec().cfl, 1.0);
+  ASSERT_TRUE(sim.advanceTo(40e-6)) << sim.failure()->message();
+  // Samples every 1 us over 40 us. Sound sloshes through the periodic channel with period
+  // L / c0 = 2.6 us and makes the instantaneous ratio swing by about 10 %; the average over
+  // 15 periods, and the spread of particle volumes in a 2 dx slab (about 30 particles across),
+  // leave a residual below 1 % (measured: 1.000); 3 % is the "few percent" of a mass balance
+  // over discrete slabs.
+  double wide = 0, throat = 0, max_dev = 0;
+  for (int k = 1; k <= 40; ++k) {
+    ASSERT_TRUE(sim.advanceTo(40e-6 + k * 1e-6)) << sim.failure()->message();
+    wide += fluxAt(sim, 1.5e-6);
+    throat += fluxAt(sim, 10e-6);
+    max_dev = std::max(max_dev, sim.diagnostics().max_density_deviation);
+  }
+  EXPECT_GT(wide, 0);
+  EXPECT_NEAR(throat / wide, 1.0, 0.03);
+  EXPECT_EQ(sim.leaks(), 0u);
+  // The drive alone spans dP / (rho0 c0^2) = 0.33 % of density; the rows of particles that merge
+  // where the walls converge add local disorder (measured up to 1.05 % by 80 us with particle
+  // shifting, 1.8 % without it before the run failed). 1.5 % is half the 3 % the same test
+  // reached without shifting at time.cfl 0.4.
+  EXPECT_LT(max_dev, 0.015);
+}
+
+// The shifting gradient is not part of the saved state; a restored run recomputes it and
+// continues bitwise like the uninterrupted one.
+TEST(Stenosis, RestoredRunWithShiftingContinuesBitwise) {
+  Simulation a(stenosedChannel());
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
+  const DynamicState saved = a.dynamicState();
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
+  Simulation b(stenosedChannel());
+  b.restore(saved);
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(b.step());
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    ASSERT_EQ(a.particles().x[i], b.particles().x[i]) << "particle " << i;
+}
