@@ -729,7 +729,8 @@ TEST(SceneCheck, ShippedScenesParseAndCheckClean) {
   std::sort(names.begin(), names.end());
   for (const char* expected :
        {"capillary_one_cell.toml", "capillary_three_cells.toml", "capillary_two_cells.toml",
-        "couette.toml", "poiseuille.toml", "shear_s06.toml", "stenosis_two_cells.toml"})
+        "couette.toml", "poiseuille.toml", "shear_s06.toml", "stenosis_one_cell_l1_3.toml",
+        "stenosis_one_cell_l1_8.toml", "stenosis_two_cells.toml"})
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   for (const std::string& name : names) {
     const ParseResult r = parseSceneFile(kScenes + "/" + name);
@@ -786,6 +787,16 @@ TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
   ASSERT_EQ(st.spec->cells.size(), 2u);
   EXPECT_EQ(st.spec->cells[0].center.x(), 3e-6);
   EXPECT_EQ(st.spec->cells[1].center.x(), 8e-6);
+  // The single-cell cases of Fig. 26: the same capillary, one cell at l1 = 8 um and at 3 um.
+  for (const auto& [file, l1] : {std::pair{"stenosis_one_cell_l1_8.toml", 8e-6},
+                                 std::pair{"stenosis_one_cell_l1_3.toml", 3e-6}}) {
+    const ParseResult one = parseSceneFile(kScenes + "/" + file);
+    ASSERT_TRUE(one.ok()) << formatAll(one.errors);
+    EXPECT_EQ(one.spec->stenosis_throat, 5.6e-6) << file;
+    EXPECT_EQ(one.spec->pressure_drop, 615.0) << file;
+    ASSERT_EQ(one.spec->cells.size(), 1u) << file;
+    EXPECT_EQ(one.spec->cells[0].center.x(), l1) << file;
+  }
 
   const ParseResult sh = parseSceneFile(kScenes + "/shear_s06.toml");
   ASSERT_TRUE(sh.ok()) << formatAll(sh.errors);
