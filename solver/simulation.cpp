@@ -325,8 +325,9 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
-         bytes(vol_) + bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) + bytes(g.v_eval) +
-         bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) + nl_.memoryBytes();
+         bytes(vol_) + bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
+         bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) +
+         nl_.memoryBytes();
 }
 
 void Simulation::resetStageTimes() {
@@ -463,7 +464,9 @@ void Simulation::densityStage() {
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < nl_.blocks(); ++b) {
     // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B], gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
+    // gcx, gcy: the shifting gradient's sum; w_mem: kernel weight of membrane neighbours.
+    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+    alignas(64) double gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
     for (std::size_t l = 0; l < B; ++l) {
       const std::size_t i = std::min(b * B + l, nf - 1);
       xi[l] = X[2 * i];
@@ -506,7 +509,7 @@ void Simulation::densityStage() {
       }
       const double u = mi.x(xi[l] - spec_.stenosis_center);
       const bool shifted = std::abs(u) < shift_reach && w_mem[l] == 0;
-      grad_c_[i] = shifted ? Vec2(gc_scale * Vec2(gcx[l], gcy[l])) : Vec2::Zero();
+      grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
       const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
       p_.rho[i] = p_.mass[i] * sw;
       p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
