@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #include "solver/eos.hpp"
 #include "solver/reduce.hpp"
@@ -461,61 +462,72 @@ void Simulation::densityStage() {
                                  ? 0.5 * spec_.stenosis_length + d_.support
                                  : -1.0;
   const MinImage mi(box_);
+  // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
+  // channels pay nothing for them.
+  auto blocks = [&](auto shift_tag) {
+    constexpr bool kShift = decltype(shift_tag)::value;
 #pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < nl_.blocks(); ++b) {
-    // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-    // gcx, gcy: the shifting gradient's sum; w_mem: kernel weight of membrane neighbours.
-    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
-    alignas(64) double gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
-    for (std::size_t l = 0; l < B; ++l) {
-      const std::size_t i = std::min(b * B + l, nf - 1);
-      xi[l] = X[2 * i];
-      yi[l] = X[2 * i + 1];
-      sum_w[l] = 2.0 / 3.0;
-      sum_gr2[l] = 0;
-    }
-    const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
-    for (std::size_t r = 0; r < rows; ++r) {
-#pragma omp simd
+    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+      // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
+      // gcx, gcy: the shifting gradient's sum; w_mem: kernel weight of membrane neighbours.
+      alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+      alignas(64) double gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
       for (std::size_t l = 0; l < B; ++l) {
-        const std::size_t k = base + r * B + l;
-        const std::uint32_t j = bp[k];
-        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-        const double r2 = dx * dx + dy * dy;
-        double w, f, g;
-        cubicSplineTerms(r2, ih2, eta2, w, f, g);
-        PF[k] = f;
-        PG[k] = g;
-        sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
-        sum_gr2[l] += g * r2;
-        gcx[l] += f * dx;
-        gcy[l] += f * dy;
-        w_mem[l] += j < nm ? w : 0.0;
+        const std::size_t i = std::min(b * B + l, nf - 1);
+        xi[l] = X[2 * i];
+        yi[l] = X[2 * i + 1];
+        sum_w[l] = 2.0 / 3.0;
+        sum_gr2[l] = 0;
+      }
+      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+      for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+        for (std::size_t l = 0; l < B; ++l) {
+          const std::size_t k = base + r * B + l;
+          const std::uint32_t j = bp[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          double w, f, g;
+          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          PF[k] = f;
+          PG[k] = g;
+          sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+            w_mem[l] += j < nm ? w : 0.0;
+          }
+        }
+      }
+      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+        const std::size_t i = b * B + l;
+        // Wall neighbours.
+        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+          const std::uint32_t j = nbr[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          double w, f, g;
+          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          sum_w[l] += w;
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+          }
+        }
+        const double u = mi.x(xi[l] - spec_.stenosis_center);
+        const bool shifted = kShift && std::abs(u) < shift_reach && w_mem[l] == 0;
+        grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
+        const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
+        p_.rho[i] = p_.mass[i] * sw;
+        p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
+        p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
       }
     }
-    for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
-      const std::size_t i = b * B + l;
-      // Wall neighbours.
-      for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-        const std::uint32_t j = nbr[k];
-        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-        const double r2 = dx * dx + dy * dy;
-        double w, f, g;
-        cubicSplineTerms(r2, ih2, eta2, w, f, g);
-        sum_w[l] += w;
-        sum_gr2[l] += g * r2;
-        gcx[l] += f * dx;
-        gcy[l] += f * dy;
-      }
-      const double u = mi.x(xi[l] - spec_.stenosis_center);
-      const bool shifted = std::abs(u) < shift_reach && w_mem[l] == 0;
-      grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
-      const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
-      p_.rho[i] = p_.mass[i] * sw;
-      p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
-      p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
-    }
-  }
+  };
+  if (shift_reach > 0) blocks(std::true_type{});
+  else blocks(std::false_type{});
 }
 
 // Wall pressure as the kernel-weighted average of the neighbouring fluid pressure (Adami et al.

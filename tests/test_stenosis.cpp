@@ -61,7 +61,8 @@ TEST(Stenosis, WallParticlesLieBehindTheSurfaceAndFluidFillsTheGap) {
   for (std::size_t i = p.n_fluid; i < p.size(); ++i) {
     const Vec2& x = p.x[i];
     const bool bottom = x.y() < 0.5 * H;
-    const double behind = bottom ? bottomSurface(x.x()) - x.y() : x.y() - (H - bottomSurface(x.x()));
+    const double behind =
+        bottom ? bottomSurface(x.x()) - x.y() : x.y() - (H - bottomSurface(x.x()));
     EXPECT_GE(behind, 0.0) << "wall particle " << i << " at " << x.transpose();
   }
   double throat_lo = HUGE_VAL, throat_hi = -HUGE_VAL;
@@ -69,10 +70,12 @@ TEST(Stenosis, WallParticlesLieBehindTheSurfaceAndFluidFillsTheGap) {
     const Vec2& x = p.x[i];
     EXPECT_GT(x.y(), bottomSurface(x.x())) << "fluid particle " << i;
     EXPECT_LT(x.y(), H - bottomSurface(x.x())) << "fluid particle " << i;
-    if (std::abs(x.x() - 10e-6) < 0.2e-6) throat_lo = std::min(throat_lo, x.y()), throat_hi = std::max(throat_hi, x.y());
+    if (std::abs(x.x() - 10e-6) < 0.2e-6)
+      throat_lo = std::min(throat_lo, x.y()), throat_hi = std::max(throat_hi, x.y());
     // Masses come from the initial number density (docs/model.md); a full support gives every
     // particle the lattice value the wall particles carry (1e-12: summation round-off).
-    EXPECT_NEAR(p.mass[i] / p.mass[p.n_fluid], 1.0, 1e-12) << "fluid particle " << i << " at " << x.transpose();
+    EXPECT_NEAR(p.mass[i] / p.mass[p.n_fluid], 1.0, 1e-12)
+        << "fluid particle " << i << " at " << x.transpose();
   }
   // The first fluid rows at the throat lie within a spacing of the 2 um and 7.6 um surfaces.
   EXPECT_GT(throat_lo, 2.0e-6);
