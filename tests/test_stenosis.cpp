@@ -145,3 +145,33 @@ TEST(Stenosis, RestoredRunWithShiftingContinuesBitwise) {
   for (std::size_t i = 0; i < a.particles().size(); ++i)
     ASSERT_EQ(a.particles().x[i], b.particles().x[i]) << "particle " << i;
 }
+
+// "Inside a wall" is measured against the raised surface: fluid more than half a spacing behind
+// the profile at the throat is a leak and stops the run; fluid closer to the surface is not.
+TEST(Stenosis, FluidBehindTheRaisedSurfaceIsALeakAndStopsTheRun) {
+  SceneSpec spec = stenosedChannel();
+  spec.check_interval = 1;
+  // The particle moved out of the first row leaves a hole that costs its neighbours about a
+  // tenth of their number density, and crowds the wall particles it is moved between; the
+  // density limit is lifted (to its largest allowed value) so that the wall check is the one
+  // under test.
+  spec.max_density_deviation = 0.99;
+  Simulation sim(spec);
+  const double surface = bottomSurface(10.2e-6);  // 1.992 um
+  // The fluid particle nearest to the first row at the throat.
+  Particles& p = sim.state();
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.n_fluid; ++i)
+    if ((p.x[i] - Vec2(10.2e-6, 2.1e-6)).norm() < (p.x[k] - Vec2(10.2e-6, 2.1e-6)).norm()) k = i;
+  // 0.4 dx behind the surface (measured vertically; the slope is 0.05 here): within tolerance.
+  p.x[k] = Vec2(10.2e-6, surface - 0.08e-6);
+  EXPECT_EQ(sim.leaks(), 0u);
+  // 2 dx behind it, between four wall particles: a leak, and the health check names it.
+  p.x[k] = Vec2(10.2e-6, 1.6e-6);
+  EXPECT_EQ(sim.leaks(), 1u);
+  sim.refresh();
+  EXPECT_FALSE(sim.step());
+  ASSERT_TRUE(sim.failure());
+  EXPECT_EQ(sim.failure()->reason, "entered a wall");
+  EXPECT_EQ(sim.failure()->index, k);
+}
