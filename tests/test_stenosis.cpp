@@ -163,7 +163,7 @@ TEST(Stenosis, FluidBehindTheRaisedSurfaceIsALeakAndStopsTheRun) {
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.n_fluid; ++i)
     if ((p.x[i] - Vec2(10.2e-6, 2.1e-6)).norm() < (p.x[k] - Vec2(10.2e-6, 2.1e-6)).norm()) k = i;
-  // 0.4 dx behind the surface (measured vertically; the slope is 0.05 here): within tolerance.
+  // 0.4 dx behind the surface (measured vertically; the slope is 0.08 here): within tolerance.
   p.x[k] = Vec2(10.2e-6, surface - 0.08e-6);
   EXPECT_EQ(sim.leaks(), 0u);
   // 2 dx behind it, between four wall particles: a leak, and the health check names it.
