@@ -437,9 +437,9 @@ void Simulation::repulsionStage() {
 // lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i. Also the concentration
 // gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
 // neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
-// the lattice rows must merge and split, within a support of a stenosis' sloping walls, and not
-// within the support of a membrane node, where the gap the repulsion keeps open is part of the
-// equilibrium and shifting would push the fluid into the membrane.
+// the lattice rows must merge and split, across a stenosis' constriction and a support either
+// side of it, and not within the support of a membrane node, where the gap the repulsion keeps
+// open is part of the equilibrium and shifting would push the fluid into the membrane.
 void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
   const std::size_t nm = p_.n_membrane, nf = p_.n_fluid;
