@@ -438,11 +438,12 @@ void Simulation::repulsionStage() {
 // gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
 // neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
 // the lattice rows must merge and split, across a stenosis' constriction and a support either
-// side of it, and not within the support of a membrane node, where the gap the repulsion keeps
-// open is part of the equilibrium and shifting would push the fluid into the membrane.
+// side of it, and not within two supports of a cell's bounding box: next to a membrane the gap
+// the repulsion keeps open is part of the equilibrium, and shifting the fluid that sees it
+// pushes that fluid into the membrane.
 void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
-  const std::size_t nm = p_.n_membrane, nf = p_.n_fluid;
+  const std::size_t nf = p_.n_fluid;
   const double ih2 = kernel_.inv_h * kernel_.inv_h;
   const double eta2 = eta2_;
   const bool correct = spec_.viscous_correction;
@@ -461,6 +462,23 @@ void Simulation::densityStage() {
   const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
                                  ? 0.5 * spec_.stenosis_length + d_.support
                                  : -1.0;
+  // Bounding boxes of the cells (unwrapped around their first node), widened by two supports.
+  std::vector<std::pair<Vec2, Vec2>> cell_boxes;
+  if (shift_reach > 0)
+    for (const Cell& c : cells_) {
+      const std::vector<Vec2> u = unwrappedNodes(c);
+      Vec2 lo = u[0], hi = u[0];
+      for (const Vec2& q : u) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      const Vec2 margin = Vec2::Constant(2 * d_.support);
+      cell_boxes.emplace_back(lo - margin, hi + margin);
+    }
+  auto nearCell = [&](const Vec2& x) {
+    for (const auto& [lo, hi] : cell_boxes) {
+      const Vec2 q = lo + box_.separation(x, lo);
+      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) return true;
+    }
+    return false;
+  };
   const MinImage mi(box_);
   // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
   // channels pay nothing for them.
@@ -469,9 +487,9 @@ void Simulation::densityStage() {
 #pragma omp parallel for schedule(static)
     for (std::size_t b = 0; b < nl_.blocks(); ++b) {
       // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-      // gcx, gcy: the shifting gradient's sum; w_mem: kernel weight of membrane neighbours.
+      // gcx, gcy: the shifting gradient's sum.
       alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
-      alignas(64) double gcx[B] = {}, gcy[B] = {}, w_mem[B] = {};
+      alignas(64) double gcx[B] = {}, gcy[B] = {};
       for (std::size_t l = 0; l < B; ++l) {
         const std::size_t i = std::min(b * B + l, nf - 1);
         xi[l] = X[2 * i];
@@ -496,7 +514,6 @@ void Simulation::densityStage() {
           if constexpr (kShift) {
             gcx[l] += f * dx;
             gcy[l] += f * dy;
-            w_mem[l] += j < nm ? w : 0.0;
           }
         }
       }
@@ -517,7 +534,7 @@ void Simulation::densityStage() {
           }
         }
         const double u = mi.x(xi[l] - spec_.stenosis_center);
-        const bool shifted = kShift && std::abs(u) < shift_reach && w_mem[l] == 0;
+        const bool shifted = kShift && std::abs(u) < shift_reach && !nearCell(p_.x[i]);
         grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
         const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
         p_.rho[i] = p_.mass[i] * sw;
