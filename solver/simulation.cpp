@@ -8,6 +8,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <type_traits>
 
 #include "solver/eos.hpp"
 #include "solver/reduce.hpp"
@@ -37,21 +38,6 @@ class StageTimer {
 };
 
 }  // namespace
-
-std::vector<SceneError> unsupportedFeatures(const SceneSpec& s) {
-  std::vector<SceneError> out;
-  if (s.stenosis_throat > 0) {
-    SceneError e;
-    e.file = s.source_file;
-    e.key = "stenosis.throat";
-    if (auto it = s.positions.find(e.key); it != s.positions.end())
-      e.line = it->second.line, e.column = it->second.column;
-    e.reason = "stenosed walls are not built by this version of the solver yet (only straight "
-               "channels); use stenosis.throat = 0";
-    out.push_back(e);
-  }
-  return out;
-}
 
 std::string Failure::message() const {
   std::ostringstream o;
@@ -149,6 +135,10 @@ void Simulation::seed() {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const Vec2 q((i + 0.5) * dx, (j + 0.5) * dx);
+      // Under a constriction the lattice points behind the raised surface are wall, every
+      // point in front of it fluid, so that no row is left empty next to a sloping wall.
+      const double rise = wallRise(q.x());
+      if (rise > 0 && (q.y() <= rise || q.y() >= spec_.height - rise)) continue;
       bool near = false;
       for (const Vec2& m : mx) near |= box_.separation(q, m).squaredNorm() < keep_out2;
       if (near) continue;
@@ -166,17 +156,24 @@ void Simulation::seed() {
   std::vector<std::uint8_t> wside;
   std::vector<double> wdepth;
   // Bottom and top walls (they also own the corners of a closed box).
+  // Under a constriction the wall particles are the lattice points just behind the raised
+  // surface, one layer more where it slopes, so that the support stays covered.
   if (wall_y) {
     const int i0 = wall_x ? -nl : 0, i1 = wall_x ? nx + nl : nx;
-    for (int k = 0; k < nl; ++k)
-      for (int i = i0; i < i1; ++i) {
-        wx.emplace_back((i + 0.5) * dx, -(k + 0.5) * dx);
+    for (int i = i0; i < i1; ++i) {
+      const double x = (i + 0.5) * dx, rise = wallRise(x);
+      const int layers = rise > 0 ? nl + 1 : nl;
+      const int j0 = static_cast<int>(std::floor(rise / dx - 0.5 + 1e-9));  // highest row below
+      for (int k = 0; k < layers; ++k) {
+        const Vec2 b(x, (j0 - k + 0.5) * dx), t(x, spec_.height - (j0 - k + 0.5) * dx);
+        wx.push_back(b);
         wside.push_back(kBottom);
-        wdepth.push_back((k + 0.5) * dx);
-        wx.emplace_back((i + 0.5) * dx, spec_.height + (k + 0.5) * dx);
+        wdepth.push_back(-signedWallDistance(b, kBottom));
+        wx.push_back(t);
         wside.push_back(kTop);
-        wdepth.push_back((k + 0.5) * dx);
+        wdepth.push_back(-signedWallDistance(t, kTop));
       }
+    }
   }
   // Left and right walls.
   if (wall_x) {
@@ -310,6 +307,9 @@ void Simulation::restore(const DynamicState& s) {
   p_.kappa = s.kappa;
   for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c].energy = s.cell_energy[c];
   nl_.build(s.x_at_build, p_.n_fluid, box_, d_.support + skin_);
+  // The shifting gradient is a function of the positions alone: recompute it (with the density,
+  // which comes out bitwise as saved) rather than store it.
+  densityStage();
   failure_.reset();
   saveGood();
 }
@@ -359,8 +359,9 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
-         bytes(vol_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) + bytes(g.v_eval) +
-         bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) + nl_.memoryBytes();
+         bytes(vol_) + bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
+         bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) +
+         nl_.memoryBytes();
 }
 
 void Simulation::resetStageTimes() {
@@ -466,7 +467,13 @@ void Simulation::repulsionStage() {
 // Number-density summation rho_i = m_i sum_j W_ij (Hu & Adams form; includes i itself and the
 // walls), the Tait pressure, and the normalisation kappa_i of the Morris viscous sum:
 // kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
-// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i.
+// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i. Also the concentration
+// gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
+// neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
+// the lattice rows must merge and split, across a stenosis' constriction and a support either
+// side of it, and not within two supports of a cell's bounding box: next to a membrane the gap
+// the repulsion keeps open is part of the equilibrium, and shifting the fluid that sees it
+// pushes that fluid into the membrane.
 void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
   const std::size_t nf = p_.n_fluid;
@@ -483,52 +490,94 @@ void Simulation::densityStage() {
   }
   double* PF = pair_f_.data();
   double* PG = pair_g_.data();
+  grad_c_.resize(nf);
+  const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
+  const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
+                                 ? 0.5 * spec_.stenosis_length + d_.support
+                                 : -1.0;
+  // Bounding boxes of the cells (unwrapped around their first node), widened by two supports.
+  std::vector<std::pair<Vec2, Vec2>> cell_boxes;
+  if (shift_reach > 0)
+    for (const Cell& c : cells_) {
+      const std::vector<Vec2> u = unwrappedNodes(c);
+      Vec2 lo = u[0], hi = u[0];
+      for (const Vec2& q : u) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      const Vec2 margin = Vec2::Constant(2 * d_.support);
+      cell_boxes.emplace_back(lo - margin, hi + margin);
+    }
+  auto nearCell = [&](const Vec2& x) {
+    for (const auto& [lo, hi] : cell_boxes) {
+      const Vec2 q = lo + box_.separation(x, lo);
+      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) return true;
+    }
+    return false;
+  };
   const MinImage mi(box_);
+  // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
+  // channels pay nothing for them.
+  auto blocks = [&](auto shift_tag) {
+    constexpr bool kShift = decltype(shift_tag)::value;
 #pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < nl_.blocks(); ++b) {
-    // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-    alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
-    for (std::size_t l = 0; l < B; ++l) {
-      const std::size_t i = std::min(b * B + l, nf - 1);
-      xi[l] = X[2 * i];
-      yi[l] = X[2 * i + 1];
-      sum_w[l] = 2.0 / 3.0;
-      sum_gr2[l] = 0;
-    }
-    const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
-    for (std::size_t r = 0; r < rows; ++r) {
-#pragma omp simd
+    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+      // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
+      // gcx, gcy: the shifting gradient's sum.
+      alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+      alignas(64) double gcx[B] = {}, gcy[B] = {};
       for (std::size_t l = 0; l < B; ++l) {
-        const std::size_t k = base + r * B + l;
-        const std::uint32_t j = bp[k];
-        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-        const double r2 = dx * dx + dy * dy;
-        double w, f, g;
-        cubicSplineTerms(r2, ih2, eta2, w, f, g);
-        PF[k] = f;
-        PG[k] = g;
-        sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
-        sum_gr2[l] += g * r2;
+        const std::size_t i = std::min(b * B + l, nf - 1);
+        xi[l] = X[2 * i];
+        yi[l] = X[2 * i + 1];
+        sum_w[l] = 2.0 / 3.0;
+        sum_gr2[l] = 0;
+      }
+      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+      for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+        for (std::size_t l = 0; l < B; ++l) {
+          const std::size_t k = base + r * B + l;
+          const std::uint32_t j = bp[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          double w, f, g;
+          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          PF[k] = f;
+          PG[k] = g;
+          sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+          }
+        }
+      }
+      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+        const std::size_t i = b * B + l;
+        // Wall neighbours.
+        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+          const std::uint32_t j = nbr[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          double w, f, g;
+          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          sum_w[l] += w;
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+          }
+        }
+        const double u = mi.x(xi[l] - spec_.stenosis_center);
+        const bool shifted = kShift && std::abs(u) < shift_reach && !nearCell(p_.x[i]);
+        grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
+        const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
+        p_.rho[i] = p_.mass[i] * sw;
+        p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
+        p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
       }
     }
-    for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
-      const std::size_t i = b * B + l;
-      // Wall neighbours.
-      for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-        const std::uint32_t j = nbr[k];
-        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-        const double r2 = dx * dx + dy * dy;
-        double w, f, g;
-        cubicSplineTerms(r2, ih2, eta2, w, f, g);
-        sum_w[l] += w;
-        sum_gr2[l] += g * r2;
-      }
-      const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
-      p_.rho[i] = p_.mass[i] * sw;
-      p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
-      p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
-    }
-  }
+  };
+  if (shift_reach > 0) blocks(std::true_type{});
+  else blocks(std::false_type{});
 }
 
 // Wall pressure as the kernel-weighted average of the neighbouring fluid pressure (Adami et al.
@@ -558,15 +607,43 @@ void Simulation::wallPressureStage() {
 // Distance of particle i from the surface of wall `side`, floored at half a spacing (where the
 // first fluid row starts) so the extrapolated wall velocity stays bounded.
 double Simulation::wallDistance(std::size_t i, int side) const {
-  const Vec2& x = p_.x[i];
-  double d = 0;
+  return std::max(signedWallDistance(p_.x[i], side), 0.5 * spec_.dx);
+}
+
+// How far the bottom wall surface is raised at x (the top one is lowered by the same): the
+// cosine constriction of model.md §4, (D - d)/4 (1 + cos(2 pi (x - center) / length)) inside
+// |x - center| < length/2, zero elsewhere and in a straight channel.
+double Simulation::wallRise(double x) const {
+  if (spec_.stenosis_throat <= 0) return 0;
+  const double u = x - spec_.stenosis_center;
+  if (std::abs(u) >= 0.5 * spec_.stenosis_length) return 0;
+  return 0.25 * (spec_.height - spec_.stenosis_throat) *
+         (1 + std::cos(2 * std::numbers::pi * u / spec_.stenosis_length));
+}
+
+// Distance of a point in front of wall `side` from its surface (negative behind it). For a
+// constricted wall the vertical gap is scaled by the cosine of the wall's slope.
+double Simulation::signedWallDistance(const Vec2& x, int side) const {
   switch (side) {
-    case kLeft: d = x.x(); break;
-    case kRight: d = spec_.length - x.x(); break;
-    case kBottom: d = x.y(); break;
-    default: d = spec_.height - x.y(); break;
+    case kLeft: return x.x();
+    case kRight: return spec_.length - x.x();
+    default: break;
   }
-  return std::max(d, 0.5 * spec_.dx);
+  const double rise = wallRise(x.x());
+  const double gap = side == kBottom ? x.y() - rise : spec_.height - rise - x.y();
+  if (spec_.stenosis_throat <= 0) return gap;
+  const double e = 1e-3 * spec_.dx;
+  const double slope = (wallRise(x.x() + e) - wallRise(x.x() - e)) / (2 * e);
+  return gap / std::sqrt(1 + slope * slope);
+}
+
+// True when x is more than half a spacing inside a wall (past the first wall layer).
+bool Simulation::insideWall(const Vec2& x) const {
+  const double tol = -0.5 * spec_.dx;
+  if (!box_.periodic[0] && (signedWallDistance(x, kLeft) < tol || signedWallDistance(x, kRight) < tol))
+    return true;
+  return !box_.periodic[1] &&
+         (signedWallDistance(x, kBottom) < tol || signedWallDistance(x, kTop) < tol);
 }
 
 // Momentum (paper Eq. 5, corrected as in model.md §2):
@@ -595,7 +672,11 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
     const std::size_t w = j - nf;
     const int side = p_.wall_side[w];
     const Vec2& vw = wall_velocity_[side];
-    vj = vw - (p_.wall_depth[w] / wallDistance(i, side)) * (vi - vw);
+    // The mirror ratio d_j / d_i is capped at 3, its largest value on a flat wall (d_i = dx/2,
+    // d_j = 3dx/2): deeper layers under a sloping wall would otherwise multiply the viscous
+    // coupling and break the explicit viscous time-step limit.
+    const double ratio = std::min(p_.wall_depth[w] / wallDistance(i, side), 3.0);
+    vj = vw - ratio * (vi - vw);
     muj = p_.mu[i];
     kappa = p_.kappa[i];
   }
@@ -693,15 +774,20 @@ bool Simulation::step(double dt) {
   // next kick see the predicted v*(n+1) = v(n+1/2) + dt/2 a(n), which makes the velocity-dependent
   // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
   // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
+  // Plasma and cytoplasm are then shifted by -A h |v|max dt grad C (docs/model.md, particle
+  // shifting); membrane nodes move with their velocity only.
   {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
+    const std::size_t nm = p_.n_membrane;
+    const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       if (i < nf) {
         p_.v[i] += 0.5 * dt * p_.a[i];
         v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
         p_.x[i] += dt * p_.v[i];
+        if (i >= nm) p_.x[i] -= shift * grad_c_[i];
       } else {
         p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
       }
@@ -769,11 +855,7 @@ bool Simulation::healthStage() {
     }
     // Inside a wall: past the surface by more than half a spacing, i.e. beyond the first layer
     // of wall particles (the surface itself is not a hard boundary in SPH).
-    bool outside = false;
-    const double tol = 0.5 * spec_.dx;
-    if (!box_.periodic[0]) outside |= x.x() < -tol || x.x() > spec_.length + tol;
-    if (!box_.periodic[1]) outside |= x.y() < -tol || x.y() > spec_.height + tol;
-    if (outside) {
+    if (insideWall(x)) {
       failure_ = describe(i, "entered a wall");
       return false;
     }
@@ -929,12 +1011,7 @@ std::size_t Simulation::leaks() const {
       const Vec2& ref = rings[c][0];
       if (insidePolygon(rings[c], ref + box_.separation(p_.x[i], ref))) in = static_cast<std::int32_t>(c);
     }
-    const Vec2& x = p_.x[i];
-    const double tol = 0.5 * spec_.dx;
-    const bool in_wall =
-        (!box_.periodic[0] && (x.x() < -tol || x.x() > spec_.length + tol)) ||
-        (!box_.periodic[1] && (x.y() < -tol || x.y() > spec_.height + tol));
-    count += in != p_.cell[i] || in_wall;
+    count += in != p_.cell[i] || insideWall(p_.x[i]);
   }
   return count;
 }
