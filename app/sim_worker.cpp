@@ -296,7 +296,6 @@ CommandResult SimWorker::edit(const Command& c) {
 
   CommandResult out;
   out.errors = checkScene(edited);
-  if (out.errors.empty()) out.errors = unsupportedFeatures(edited);
   if (!out.errors.empty()) {
     out.ok = false;
     return out;

@@ -6,7 +6,7 @@
 // returns a future CommandResult that is fulfilled after the command's effect has been published,
 // so `result.sequence` names a Published that shows it. A scene edit (set) is validated exactly
 // as a scene file is: the value through the parameter table, then the whole edited scene through
-// checkScene() and unsupportedFeatures(); a refused edit changes nothing and carries the errors.
+// checkScene(); a refused edit changes nothing and carries the errors.
 // An accepted edit of live-editable keys only applies in place and time goes on; any other key
 // rebuilds the Simulation from the edited scene and simulated time restarts at 0.
 #pragma once
@@ -25,6 +25,7 @@
 #include <variant>
 #include <vector>
 
+#include "solver/scene_error.hpp"
 #include "solver/scene_params.hpp"
 #include "solver/simulation.hpp"
 #include "solver/snapshot.hpp"
