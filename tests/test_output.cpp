@@ -23,30 +23,14 @@
 #include "solver/checkpoint.hpp"
 #include "solver/scene_write.hpp"
 #include "solver/snapshot.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 namespace fs = std::filesystem;
 
 namespace {
 
-// A small healthy cell (r_c = 1.95 um) in a 10 x 7 um channel between walls, the plasma driven
-// by a body force: fluid, membrane and wall particles all move, and rebuild their lists.
-SceneSpec drivenCell() {
-  SceneSpec s;
-  s.name = "driven_cell";
-  s.dx = 0.2e-6;
-  s.length = 10e-6;
-  s.height = 7e-6;
-  s.left = s.right = {SideType::Periodic, {0, 0}};
-  s.body_force = {2e4, 0};
-  s.expected_speed = 0.02;
-  s.end_time = 1e-4;
-  CellSpec c;
-  c.center = {5e-6, 3.5e-6};
-  c.radius = 1.95e-6;
-  s.cells.push_back(c);
-  return s;
-}
+using test::drivenCell;
 
 fs::path scratch(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("rbcflow_output_" + name);

@@ -9,6 +9,7 @@
 
 #include "app/sim_worker.hpp"
 #include "solver/membrane.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 using namespace rbcflow::app;
@@ -19,24 +20,7 @@ namespace {
 // Long enough for a loaded machine; a passing test never waits this long.
 constexpr auto kTimeout = 20s;
 
-// A 10 x 7 um periodic channel at dx = 0.2 um with one r_c = 1.95 um cell and a body force, as
-// in test_output.cpp.
-SceneSpec drivenCell() {
-  SceneSpec s;
-  s.name = "driven_cell";
-  s.dx = 0.2e-6;
-  s.length = 10e-6;
-  s.height = 7e-6;
-  s.left = s.right = {SideType::Periodic, {0, 0}};
-  s.body_force = {2e4, 0};
-  s.expected_speed = 0.02;
-  s.end_time = 1e-4;
-  CellSpec c;
-  c.center = {5e-6, 3.5e-6};
-  c.radius = 1.95e-6;
-  s.cells.push_back(c);
-  return s;
-}
+using test::drivenCell;
 
 // The published value a command's result points at.
 std::shared_ptr<const Published> shown(const SimWorker& w, const CommandResult& r) {
