@@ -14,6 +14,7 @@
 #include "app/run_output.hpp"
 #include "render/plots.hpp"
 #include "solver/checkpoint.hpp"
+#include "solver/file_io.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
 #include "solver/scene_reference.hpp"
@@ -55,7 +56,7 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
     f << text;
     if (!f) throw std::runtime_error(part + ": cannot write");
   }
-  std::filesystem::rename(part, path);
+  renameIntoPlace(part, path);
 }
 
 // The per-cell summary at the end of a run: where each cell is and how it has deformed.

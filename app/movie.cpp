@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "solver/file_io.hpp"
+
 extern char** environ;
 
 namespace rbcflow::app {
@@ -45,7 +47,7 @@ fs::path encodeMovie(const fs::path& dir, int fps) {
                              frames.string() + " (exit status " +
                              std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
   }
-  fs::rename(part, movie);
+  renameIntoPlace(part, movie);
   return movie;
 }
 

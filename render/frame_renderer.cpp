@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "render/polydata.hpp"
+#include "solver/file_io.hpp"
 #include "solver/snapshot.hpp"
 
 namespace rbcflow::render {
@@ -520,9 +521,7 @@ void writePngAtomically(vtkImageData* image, const fs::path& png) {
     fs::remove(part, ec);
     throw std::runtime_error(png.string() + ": cannot write PNG (folder missing or not writable?)");
   }
-  fs::rename(part, png, ec);
-  if (ec)
-    throw std::runtime_error(png.string() + ": cannot rename from .part (" + ec.message() + ")");
+  renameIntoPlace(part, png);
 }
 
 }  // namespace rbcflow::render

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "render/polydata.hpp"
+#include "solver/file_io.hpp"
 
 namespace rbcflow::render {
 
@@ -52,9 +53,7 @@ void VtpSeries::write(const FrameSnapshot& s) {
     fs::remove(part, ec);
     throw std::runtime_error(file.string() + ": cannot write frame (disk full or not writable?)");
   }
-  std::error_code ec;
-  fs::rename(part, file, ec);
-  if (ec) throw std::runtime_error(file.string() + ": cannot rename (" + ec.message() + ")");
+  renameIntoPlace(part, file);
 
   // The index lists this frame only once it is complete.
   entries_.push_back({s.t, "vtk/" + std::string(name)});
@@ -78,9 +77,7 @@ void VtpSeries::writeIndex() const {
     f.flush();
     if (!f) throw std::runtime_error(index_.string() + ": cannot write index (disk full?)");
   }
-  std::error_code ec;
-  fs::rename(part, index_, ec);
-  if (ec) throw std::runtime_error(index_.string() + ": cannot rename (" + ec.message() + ")");
+  renameIntoPlace(part, index_);
 }
 
 std::size_t VtpSeries::resumeBefore(double t) {

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "solver/file_io.hpp"
+#include "solver/h5_text.hpp"
 #include "solver/snapshot.hpp"
 
 namespace rbcflow {
@@ -24,17 +26,12 @@ void writeAttr(H5::H5Object& obj, const char* name, const H5::PredType& type, co
   obj.createAttribute(name, type, H5::DataSpace()).write(type, &value);
 }
 
-void writeText(H5::H5Object& obj, const char* name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
-  obj.createAttribute(name, type, H5::DataSpace()).write(type, value.empty() ? " " : value);
-}
-
 void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols,
                 const char* unit) {
   hsize_t dims[2] = {rows, cols};
   H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(cols > 1 ? 2 : 1, dims));
   if (rows > 0) d.write(data, H5::PredType::NATIVE_DOUBLE);
-  writeText(d, "unit", unit);
+  setTextAttr(d, "unit", unit);
 }
 
 // Readers that name what is wrong.
@@ -103,11 +100,11 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     H5::FileAccPropList fapl;
     fapl.setCore(1 << 20, false);
     H5::H5File f(part, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
-    writeText(f, "format", kFormat);
+    setTextAttr(f, "format", kFormat);
     writeAttr(f, "version", H5::PredType::NATIVE_INT, kVersion);
-    writeText(f, "scene", scene);
+    setTextAttr(f, "scene", scene);
     writeAttr(f, "scene_fingerprint", H5::PredType::NATIVE_UINT64, sceneFingerprint(scene));
-    writeText(f, "status", status);
+    setTextAttr(f, "status", status);
     writeAttr(f, "step", H5::PredType::NATIVE_UINT64, s.step);
     writeAttr(f, "t", H5::PredType::NATIVE_DOUBLE, s.t);
     writeAttr(f, "last_dt", H5::PredType::NATIVE_DOUBLE, s.last_dt);
@@ -129,7 +126,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     hsize_t dims[1] = {n};
     H5::DataSet kd = f.createDataSet("kind", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, dims));
     kd.write(kind.data(), H5::PredType::NATIVE_UINT8);
-    writeText(kd, "description", "0 plasma, 1 cytoplasm, 2 membrane, 3 wall");
+    setTextAttr(kd, "description", "0 plasma, 1 cytoplasm, 2 membrane, 3 wall");
     f.flush(H5F_SCOPE_GLOBAL);
     const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
     if (size <= 0) throw H5::FileIException("H5Fget_file_image", "no file image");
@@ -149,9 +146,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
       throw std::runtime_error(part + ": cannot write checkpoint (disk full or not writable)");
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(part, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
+  renameIntoPlace(part, path);
 }
 
 Checkpoint readCheckpoint(const std::string& path) {

@@ -7,15 +7,12 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "solver/file_io.hpp"
+#include "solver/h5_text.hpp"
+
 namespace rbcflow {
 
 namespace {
-
-void setText(H5::H5Object& obj, const std::string& name, const std::string& value) {
-  if (obj.attrExists(name)) obj.removeAttr(name);
-  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
-  obj.createAttribute(name, type, H5::DataSpace()).write(type, value.empty() ? " " : value);
-}
 
 std::string frameName(std::uint64_t step) {
   char name[32];
@@ -59,8 +56,8 @@ FieldsFile::FieldsFile(const std::string& path, const std::string& resolved_scen
       m.file = H5::H5File(m.part, H5F_ACC_TRUNC);
       m.frames = m.file.createGroup("/frames");
     }
-    setText(m.file, "scene", resolved_scene);
-    setText(m.file, "status", "running");
+    setTextAttr(m.file, "scene", resolved_scene);
+    setTextAttr(m.file, "status", "running");
   } catch (const H5::Exception& e) {
     throw std::runtime_error(m.part + ": cannot create HDF5 file (" + e.getDetailMsg() + ")");
   } catch (const std::exception& e) {
@@ -98,7 +95,7 @@ void FieldsFile::append(const FrameSnapshot& s) {
       H5::DataSet d = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE,
                                       H5::DataSpace(comps > 1 ? 2 : 1, dims), plist);
       if (n > 0) d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
-      setText(d, "unit", unit);
+      setTextAttr(d, "unit", unit);
     };
     std::vector<double> pos;
     pos.reserve(2 * n);
@@ -133,15 +130,13 @@ void FieldsFile::close(const std::string& status) {
     throw std::runtime_error(m.part + ": left under its temporary name after a write error");
   }
   try {
-    setText(m.file, "status", status);
+    setTextAttr(m.file, "status", status);
     m.frames.close();
     m.file.close();
   } catch (const H5::Exception& e) {
     throw std::runtime_error(m.part + ": cannot close (" + e.getDetailMsg() + ")");
   }
-  std::error_code ec;
-  std::filesystem::rename(m.part, m.path, ec);
-  if (ec) throw std::runtime_error(m.path + ": cannot rename from .part (" + ec.message() + ")");
+  renameIntoPlace(m.part, m.path);
 }
 
 }  // namespace rbcflow

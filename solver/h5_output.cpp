@@ -7,22 +7,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "solver/file_io.hpp"
+#include "solver/h5_text.hpp"
+
 namespace rbcflow {
 
 namespace {
-
-// A complete file takes its final name only now.
-void renameIntoPlace(const std::string& part, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(part, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot rename from .part (" + ec.message() + ")");
-}
-
-void setStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
-  H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
-  a.write(type, value.empty() ? std::string(" ") : value);
-}
 
 // One extendible 1D series with a unit attribute.
 struct Series {
@@ -37,8 +27,8 @@ Series makeSeries(H5::Group& g, const std::string& name, const H5::PredType& typ
   H5::DSetCreatPropList plist;
   plist.setChunk(1, chunk);
   Series s{g.createDataSet(name, type, space, plist), type};
-  setStringAttr(s.ds, "unit", unit);
-  setStringAttr(s.ds, "description", doc);
+  setTextAttr(s.ds, "unit", unit);
+  setTextAttr(s.ds, "description", doc);
   return s;
 }
 
@@ -101,8 +91,8 @@ void createDiagnostics(DiagnosticsFile::Impl& m, const std::string& resolved_sce
   try {
     H5::Exception::dontPrint();
     m.file = H5::H5File(m.part, H5F_ACC_TRUNC);
-    setStringAttr(m.file, "scene", resolved_scene);
-    setStringAttr(m.file, "status", "running");
+    setTextAttr(m.file, "scene", resolved_scene);
+    setTextAttr(m.file, "status", "running");
     m.global = m.file.createGroup("/global");
     const auto D = H5::PredType::NATIVE_DOUBLE;
     m.step = makeSeries(m.global, "step", H5::PredType::NATIVE_UINT64, "-", "step number");
@@ -146,10 +136,8 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
   if (ec) throw std::runtime_error(m.part + ": cannot copy " + path + " (" + ec.message() + ")");
   try {
     m.file = H5::H5File(m.part, H5F_ACC_RDWR);
-    m.file.removeAttr("scene");
-    setStringAttr(m.file, "scene", resolved_scene);
-    m.file.removeAttr("status");
-    setStringAttr(m.file, "status", "running");
+    setTextAttr(m.file, "scene", resolved_scene);
+    setTextAttr(m.file, "status", "running");
     m.global = m.file.openGroup("/global");
     auto open = [&](H5::Group& g, const char* name, const H5::PredType& type) {
       return Series{g.openDataSet(name), type};
@@ -253,8 +241,7 @@ void DiagnosticsFile::close(const std::string& status) {
     throw std::runtime_error(m.part + ": left under its temporary name after a write error");
   }
   try {
-    m.file.removeAttr("status");
-    setStringAttr(m.file, "status", status);
+    setTextAttr(m.file, "status", status);
     m.global.close();
     m.file.close();
   } catch (const H5::Exception& e) {
