@@ -11,6 +11,7 @@ endif()
 
 option(RBCFLOW_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 option(RBCFLOW_TESTS "Build the test suite" ON)
+option(RBCFLOW_GUI "Build the interactive window, rbcflow gui (GLFW, Dear ImGui)" ON)
 
 # Every dependency is a Debian 12 package; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -26,6 +27,14 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage Re
   RenderingCore ChartsCore ViewsContext2D RenderingContextOpenGL2 RenderingFreeType
   InteractionStyle RenderingAnnotation)
 find_package(OpenGL REQUIRED COMPONENTS EGL)
+# The interactive window (app/gui/): GLFW for the window, Debian's static Dear ImGui with its
+# GLFW and OpenGL 3 back ends. Without them, rbcflow gui says how to get it.
+if(RBCFLOW_GUI)
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+endif()
 
 add_compile_options(-Wall -Wextra)
 # sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.

@@ -1,10 +1,19 @@
 # The rbcflow command line. Its output machinery (writer thread, run folder) and the interactive
 # worker are a library of their own so that the tests can drive them.
-add_library(rbcflow_app STATIC movie.cpp run_output.cpp sim_worker.cpp
-  writer_thread.cpp)
+add_library(rbcflow_app STATIC gui_model.cpp gui_script.cpp movie.cpp run_output.cpp
+  sim_worker.cpp view_renderer.cpp writer_thread.cpp)
 target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)
 
 add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
-  cmd_sweep.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp progress.cpp)
+  cmd_sweep.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
 target_link_libraries(rbcflow PRIVATE rbcflow_app CLI11::CLI11)
+
+# The interactive window: only this library sees GLFW and ImGui.
+if(RBCFLOW_GUI)
+  add_library(rbcflow_gui STATIC gui/gui_window.cpp gui/panel.cpp)
+  target_link_libraries(rbcflow_gui PUBLIC rbcflow_app PRIVATE glfw PkgConfig::IMGUI
+    OpenGL::GL ${CMAKE_DL_LIBS})
+  target_link_libraries(rbcflow PRIVATE rbcflow_gui)
+  target_compile_definitions(rbcflow PRIVATE RBCFLOW_HAVE_GUI)
+endif()

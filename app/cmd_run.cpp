@@ -44,20 +44,15 @@ std::optional<SceneSpec> checked(ParseResult r, const std::string& source) {
   return r.spec;
 }
 
+
+}  // namespace
+
 std::optional<SceneSpec> loadScene(const std::string& path,
                                    const std::vector<std::string>& overrides) {
   return checked(parseSceneFile(path, overrides), path);
 }
 
-void writeText(const std::filesystem::path& path, const std::string& text) {
-  const auto part = path.string() + ".part";
-  {
-    std::ofstream f(part);
-    f << text;
-    if (!f) throw std::runtime_error(part + ": cannot write");
-  }
-  renameIntoPlace(part, path);
-}
+namespace {
 
 // The per-cell summary at the end of a run: where each cell is and how it has deformed.
 void printCellSummary(const Simulation& sim) {
@@ -179,7 +174,7 @@ int runCommand(const RunOptions& o) {
   // run would look like this run's, and the resolved scene is this run's.
   if (o.restart.empty() || !fs::equivalent(o.restart, out / "last_good.h5", ec))
     fs::remove(out / "last_good.h5", ec);
-  writeText(out / "scene.resolved.toml", resolved);
+  writeTextAtomically(out / "scene.resolved.toml", resolved);
   const std::uint64_t fingerprint = sceneFingerprint(resolved);
   std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
                ckpt ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,

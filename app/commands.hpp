@@ -1,10 +1,12 @@
 // The subcommands of `rbcflow`. Each returns the process exit code.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "solver/membrane.hpp"
+#include "solver/scene_spec.hpp"
 
 namespace rbcflow::app {
 
@@ -14,6 +16,11 @@ constexpr int kExitFailure = 1;      // I/O or other runtime error
 constexpr int kExitBadInput = 2;     // the scene or the command line is wrong
 constexpr int kExitNumerical = 3;    // the run diverged (health watchdog)
 constexpr int kExitInterrupted = 130;  // Ctrl-C: stopped cleanly, files closed
+
+// A scene file with --set overrides, parsed and checked; every error is printed (file, line, key)
+// and nothing returned.
+std::optional<SceneSpec> loadScene(const std::string& path,
+                                   const std::vector<std::string>& overrides);
 
 struct RunOptions {
   std::string scene;    // empty with `restart`
@@ -82,5 +89,16 @@ struct PlotOptions {
 };
 // Exit 2 for a folder that does not exist, 1 for a missing or unreadable diagnostics.h5.
 int plotCommand(const PlotOptions& o);
+
+struct GuiOptions {
+  std::string scene;
+  std::vector<std::string> overrides;
+  std::string script;  // scripted input (app/gui_script.hpp); empty: interactive only
+  std::string out;     // screenshots, recordings, saved scenes; empty: out/gui/<scene name>
+  int threads = 0;     // solver threads; 0: all cores but one (one is left for the display)
+  int width = 1600, height = 900;  // window size [px]
+};
+// Exit 1 without a display or a GUI build (the message says what to do), 2 for bad input.
+int guiCommand(const GuiOptions& o);
 
 }  // namespace rbcflow::app

@@ -1,5 +1,5 @@
 // rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
-// sweep, movie, render, plot.
+// sweep, movie, render, plot, gui.
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
@@ -90,6 +90,22 @@ int main(int argc, char** argv) {
   c_plot->add_option("outdir", plot.runs, "Output folders of runs, overlaid")->required();
   c_plot->add_option("--out", plot.out, "Folder for plots/ (default: the first OUTDIR)");
 
+  GuiOptions gui;
+  auto* c_gui = cli.add_subcommand(
+      "gui", "Interactive window: the live simulation and a panel that edits it (needs X)");
+  c_gui->add_option("scene", gui.scene, "Scene file (TOML)")->required();
+  c_gui->add_option("--set", gui.overrides, "Override a scene key: key.path=value (repeatable)");
+  c_gui->add_option("--script", gui.script,
+                    "Drive the panel from a file of actions (see app/gui_script.hpp)");
+  c_gui->add_option("--out", gui.out,
+                    "Folder for screenshots, recordings, saved scenes (default: out/gui/<scene name>)");
+  c_gui->add_option("--threads", gui.threads, "Solver threads (default: all cores but one)")
+      ->check(CLI::PositiveNumber);
+  c_gui->add_option("--width", gui.width, "Window width [px] (default 1600)")
+      ->check(CLI::Range(640, 8192));
+  c_gui->add_option("--height", gui.height, "Window height [px] (default 900)")
+      ->check(CLI::Range(480, 8192));
+
   try {
     cli.parse(argc, argv);
     if (*c_run && run.scene.empty() && run.restart.empty())
@@ -110,6 +126,7 @@ int main(int argc, char** argv) {
     if (*c_movie) return movieCommand(movie);
     if (*c_render) return renderCommand(rend);
     if (*c_plot) return plotCommand(plot);
+    if (*c_gui) return guiCommand(gui);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rbcflow: error: %s\n", e.what());
     return kExitFailure;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <exception>
 
+#include <omp.h>
+
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
 #include "solver/scene_write.hpp"
@@ -107,26 +109,33 @@ SimWorker::~SimWorker() {
 }
 
 std::future<CommandResult> SimWorker::run() {
-  return post(CommandKind::Run);
+  return post(Command(CommandKind::Run));
 }
 std::future<CommandResult> SimWorker::pause() {
-  return post(CommandKind::Pause);
+  return post(Command(CommandKind::Pause));
 }
 std::future<CommandResult> SimWorker::step() {
-  return post(CommandKind::Step);
+  return post(Command(CommandKind::Step));
 }
 std::future<CommandResult> SimWorker::reset() {
-  return post(CommandKind::Reset);
+  return post(Command(CommandKind::Reset));
 }
 std::future<CommandResult> SimWorker::set(const std::string& assignment) {
-  return post(CommandKind::SetText, assignment);
+  return set(std::vector<std::string>{assignment});
+}
+std::future<CommandResult> SimWorker::set(std::vector<std::string> assignments) {
+  Command c(CommandKind::SetText);
+  c.assignments = std::move(assignments);
+  return post(std::move(c));
 }
 std::future<CommandResult> SimWorker::set(const std::string& key, const ParamValue& value) {
-  return post(CommandKind::SetValue, key, value);
+  Command c(CommandKind::SetValue);
+  c.key = key;
+  c.value = value;
+  return post(std::move(c));
 }
 
-std::future<CommandResult> SimWorker::post(CommandKind kind, std::string key, ParamValue value) {
-  Command c{kind, std::move(key), std::move(value), {}};
+std::future<CommandResult> SimWorker::post(Command c) {
   std::future<CommandResult> f = c.done.get_future();
   {
     std::lock_guard lock(queue_m_);
@@ -156,6 +165,8 @@ std::shared_ptr<const Published> SimWorker::waitFor(std::uint64_t seq,
 // The worker: commands between steps (all that are queued, in order, then one publish that
 // shows them, then their results), else one step while running, else sleep until a command.
 void SimWorker::loop() {
+  // The thread count is a per-thread OpenMP setting: set it on the thread that steps.
+  if (options_.threads > 0) omp_set_num_threads(options_.threads);
   while (true) {
     std::deque<Command> batch;
     {
@@ -247,35 +258,47 @@ void SimWorker::advance() {
 CommandResult SimWorker::edit(const Command& c) {
   const std::shared_ptr<const SceneSpec> current = spec_;  // alive while spec_ is replaced
   const SceneSpec& now = *current;
-  std::string key = c.key;
+
+  // The key paths: each must name a table key, and an existing element of an array.
+  std::vector<std::string> keys;
   if (c.kind == CommandKind::SetText) {
-    const std::size_t eq = c.key.find('=');
-    if (eq == std::string::npos || trim(c.key.substr(0, eq)).empty())
-      return refused("", "expected key.path=value, got '" + c.key + "'");
-    key = trim(c.key.substr(0, eq));
+    if (c.assignments.empty()) return refused("", "no assignment given");
+    for (const std::string& a : c.assignments) {
+      const std::size_t eq = a.find('=');
+      if (eq == std::string::npos || trim(a.substr(0, eq)).empty())
+        return refused("", "expected key.path=value, got '" + a + "'");
+      keys.push_back(trim(a.substr(0, eq)));
+    }
+  } else {
+    keys.push_back(c.key);
   }
-  const ElementPath path = splitElementPath(key);
-  const ParamInfo* p = findSceneParam(path.key);
-  if (!p) {
-    const std::string near = suggestScenePath(key);
-    return refused(key, "unknown key" + (near.empty() ? "" : "; did you mean " + near + "?"));
+  std::vector<std::string> element_keys;
+  const ParamInfo* p = nullptr;  // the key's entry, for a typed value (SetValue: one key)
+  std::size_t element = 0;
+  for (const std::string& key : keys) {
+    const ElementPath path = splitElementPath(key);
+    p = findSceneParam(path.key);
+    if (!p) {
+      const std::string near = suggestScenePath(key);
+      return refused(key, "unknown key" + (near.empty() ? "" : "; did you mean " + near + "?"));
+    }
+    element = path.index.value_or(0);
+    if (!p->array().empty()) {
+      const std::size_t n = paramElements(*p, now);
+      if (!path.index) return refused(key, "name an element, e.g. " + p->elementKey(0));
+      if (element >= n)
+        return refused(key, "the scene has " + std::to_string(n) + " " + p->array() + "; " +
+                                p->elementKey(element) + " does not exist");
+    } else if (path.index) {
+      return refused(key, p->key + " is not an array element");
+    }
+    element_keys.push_back(p->elementKey(element));
   }
-  const std::size_t element = path.index.value_or(0);
-  if (!p->array().empty()) {
-    const std::size_t n = paramElements(*p, now);
-    if (!path.index) return refused(key, "name an element, e.g. " + p->elementKey(0));
-    if (element >= n)
-      return refused(key, "the scene has " + std::to_string(n) + " " + p->array() + "; " +
-                              p->elementKey(element) + " does not exist");
-  } else if (path.index) {
-    return refused(key, p->key + " is not an array element");
-  }
-  const std::string element_key = p->elementKey(element);
 
   SceneSpec edited;
   if (c.kind == CommandKind::SetText) {
-    // Exactly as rbcflow run --set: the resolved scene re-parsed with the override.
-    ParseResult r = parseSceneString(writeSceneToml(now), now.source_file, {c.key});
+    // Exactly as rbcflow run --set: the resolved scene re-parsed with the overrides.
+    ParseResult r = parseSceneString(writeSceneToml(now), now.source_file, c.assignments);
     if (!r.ok()) {
       CommandResult out;
       out.ok = false;
@@ -284,6 +307,7 @@ CommandResult SimWorker::edit(const Command& c) {
     }
     edited = std::move(*r.spec);
   } else {
+    const std::string& element_key = element_keys.front();
     if (!holdsType(p->type, c.value)) return refused(element_key, "expected " + expectedText(*p));
     if (const auto bad = checkParamValue(*p, c.value)) return refused(element_key, *bad);
     edited = now;
@@ -292,7 +316,7 @@ CommandResult SimWorker::edit(const Command& c) {
   // Errors point into the scene file the user loaded; the edited key no longer comes from it.
   edited.source_file = now.source_file;
   edited.positions = now.positions;
-  edited.positions.erase(element_key);
+  for (const std::string& k : element_keys) edited.positions.erase(k);
 
   CommandResult out;
   out.errors = checkScene(edited);
@@ -302,7 +326,7 @@ CommandResult SimWorker::edit(const Command& c) {
   }
   const Changes changes = changedKeys(now, edited);
   if (changes.keys.empty()) {
-    event_ = element_key + " unchanged";
+    event_ = joined(element_keys) + " unchanged";
     return out;
   }
   if (changes.all_live && state_ != WorkerState::Failed) {

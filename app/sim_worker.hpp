@@ -70,6 +70,8 @@ struct SimWorkerOptions {
   // publish at once.
   double publish_interval = 1.0 / 60.0;  // [s]
   double max_publish_share = 0.02;       // [-]
+  // OpenMP threads the worker steps with; 0: the OpenMP default.
+  int threads = 0;
 };
 
 class SimWorker {
@@ -94,6 +96,9 @@ class SimWorker {
   // existing element. While failed, every accepted edit rebuilds.
   std::future<CommandResult> set(const std::string& assignment);
   std::future<CommandResult> set(const std::string& key, const ParamValue& value);
+  // Several assignments as one edit: checked and applied together (one rebuild at most), so a
+  // move of two cells is judged on the final positions, not on a half-moved scene.
+  std::future<CommandResult> set(std::vector<std::string> assignments);
 
   // The latest value of the mailbox (never null). Holds a lock only for a pointer copy.
   std::shared_ptr<const Published> latest() const;
@@ -109,13 +114,15 @@ class SimWorker {
  private:
   enum class CommandKind { Run, Pause, Step, Reset, SetText, SetValue };
   struct Command {
+    explicit Command(CommandKind k) : kind(k) {}
     CommandKind kind;
-    std::string key;  // SetText: "key=value"; SetValue: the key path
+    std::vector<std::string> assignments;  // SetText: "key=value", one or more
+    std::string key;                       // SetValue: the key path
     ParamValue value;
     std::promise<CommandResult> done;
   };
 
-  std::future<CommandResult> post(CommandKind kind, std::string key = {}, ParamValue value = 0.0);
+  std::future<CommandResult> post(Command c);
   void loop();
   CommandResult apply(Command& c);
   void advance();

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +14,17 @@ inline void renameIntoPlace(const std::filesystem::path& part, const std::filesy
   std::filesystem::rename(part, path, ec);
   if (ec)
     throw std::runtime_error(path.string() + ": cannot rename from .part (" + ec.message() + ")");
+}
+
+// Write `text` to `path` via `path`.part and a rename; throws std::runtime_error naming the file.
+inline void writeTextAtomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path part = path.string() + ".part";
+  {
+    std::ofstream f(part);
+    f << text;
+    if (!f) throw std::runtime_error(part.string() + ": cannot write");
+  }
+  renameIntoPlace(part, path);
 }
 
 }  // namespace rbcflow

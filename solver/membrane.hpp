@@ -10,9 +10,12 @@
 namespace rbcflow {
 
 // Stiffnesses and rest state of one ring.
+// The healthy cell's bending constant K_b of paper Table 1 [J/m].
+constexpr double kHealthyBendingStiffness = 5e-10;
+
 struct MembraneParams {
   double k_l = 5e-8;    // stretching constant K_l (paper Table 1)
-  double k_b = 5e-10;   // bending constant K_b
+  double k_b = kHealthyBendingStiffness;  // bending constant K_b
   double k_s = 1e-5;    // area penalty K_s
   double l0 = 0;        // spring rest length [m]
   double s_e = 0;       // target enclosed area [m^2]

@@ -116,6 +116,10 @@ class Entry {
     p_.needs_rebuild = true;
     return *this;
   }
+  Entry& slider(double min, double max, bool log = false) {
+    p_.slider = {min, max, log};
+    return *this;
+  }
 
   // Accessors from a projection `[](auto& s) -> auto& { return s.field; }` (fixed sections).
   template <class Proj>
@@ -278,6 +282,7 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("0.0")
                   .doc("inlet_band mode: inlet pressure (outlet 0), as f = pressure_drop / "
                        "(rho0 band_width) along +x")
+                  .slider(0.0, 2000.0)  // 0 to 4x the paper's 512.5 Pa
                   .live()
                   .field([](auto& s) -> auto& { return s.pressure_drop; }));
   t.push_back(Entry("drive.band_width", ParamType::Double, "m")
@@ -315,6 +320,7 @@ std::vector<ParamInfo> buildTable() {
                   .range(above(0))
                   .byDefault("2.8e-06")
                   .doc("radius r_c of the initial circle of 88 membrane nodes")
+                  .slider(1.5e-6, 3.6e-6)  // the paper's r_c from 1.95 to 3.3 um, with margin
                   .rebuild()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.radius; }));
@@ -322,6 +328,7 @@ std::vector<ParamInfo> buildTable() {
                   .range(openClosed(0.3, 1.0))
                   .byDefault("0.54")
                   .doc("s* = target area / initial circle area; 0.54 = healthy biconcave cell")
+                  .slider(0.4, 1.0)
                   .rebuild()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.area_ratio; }));
@@ -329,6 +336,7 @@ std::vector<ParamInfo> buildTable() {
                   .range(above(0))
                   .byDefault("5e-10")
                   .doc("bending constant K_b (paper Eq. 2)")
+                  .slider(5e-13, 2.5e-8, true)  // 0.001 to 50 x the healthy 5e-10 (issue 5)
                   .live()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.k_b; }));

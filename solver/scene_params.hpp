@@ -45,6 +45,14 @@ using ParamGetter = std::function<ParamValue(const SceneSpec& s, std::size_t ele
 // Writes it; the value must hold the alternative of the key's type and pass checkParamValue.
 using ParamSetter = std::function<void(SceneSpec& s, std::size_t element, const ParamValue& v)>;
 
+// The interactive panel's slider for a key: an interval inside the key's range, linear or
+// logarithmic. Keys without one (max <= min) get no slider.
+struct ParamSlider {
+  double min = 0, max = 0;
+  bool log = false;
+  bool valid() const { return max > min; }
+};
+
 struct ParamInfo {
   std::string key;  // key path, "domain.dx"
   ParamType type = ParamType::Double;
@@ -57,6 +65,7 @@ struct ParamInfo {
   std::string doc;              // one line for the reference, the writer and the GUI
   bool live_editable = false;   // the GUI may change it while the simulation runs
   bool needs_rebuild = false;   // changing it rebuilds the particles (geometry, masses)
+  ParamSlider slider;           // the GUI's range for it, inside `range`
   ParamGetter get;
   ParamSetter set;
 
