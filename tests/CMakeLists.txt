@@ -5,6 +5,7 @@ add_executable(rbcflow_tests
   test_cells.cpp
   test_cli.cpp
   test_eos.cpp
+  test_gui.cpp
   test_h5_output.cpp
   test_kernel.cpp
   test_membrane.cpp
@@ -24,5 +25,8 @@ target_compile_definitions(rbcflow_tests PRIVATE
   RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RBCFLOW_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   RBCFLOW_BINARY="$<TARGET_FILE:rbcflow>")
+if(RBCFLOW_GUI)
+  target_compile_definitions(rbcflow_tests PRIVATE RBCFLOW_HAVE_GUI)
+endif()
 add_dependencies(rbcflow_tests rbcflow)
 gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60)

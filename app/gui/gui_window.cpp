@@ -164,14 +164,27 @@ class ScriptRunner {
   std::string error_;
 };
 
-// Keyboard shortcuts of the buttons, unless a text field has the keyboard.
-void shortcuts(Panel& panel) {
-  if (ImGui::GetIO().WantTextInput) return;
-  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false))
-    panel.published()->state == WorkerState::Running ? panel.pause() : panel.run();
-  if (ImGui::IsKeyPressed(GLFW_KEY_N, false)) panel.step();
-  if (ImGui::IsKeyPressed(GLFW_KEY_R, false)) panel.reset();
-  if (ImGui::IsKeyPressed(GLFW_KEY_F12, false)) panel.requestScreenshot();
+// Keyboard shortcuts of the buttons, taken from GLFW's key callback: ImGui 1.86 only sees keys
+// held down at a frame's start, and a quick press and release (xdotool, a fast typist on a slow
+// frame) would be lost. The callback runs inside glfwPollEvents on the window's thread.
+std::vector<int> g_keys;  // pressed since the last frame, GLFW key codes; ctrl+Q as -1
+void onKey(GLFWwindow*, int key, int, int action, int mods) {
+  if (action != GLFW_PRESS || ImGui::GetIO().WantTextInput) return;
+  g_keys.push_back(key == GLFW_KEY_Q && (mods & GLFW_MOD_CONTROL) ? -1 : key);
+}
+
+// Apply the pressed shortcuts; false when the user asked to quit (ctrl+Q).
+bool shortcuts(Panel& panel) {
+  bool go_on = true;
+  for (const int key : std::exchange(g_keys, {})) {
+    if (key == -1) go_on = false;
+    else if (key == GLFW_KEY_SPACE)
+      panel.published()->state == WorkerState::Running ? panel.pause() : panel.run();
+    else if (key == GLFW_KEY_N) panel.step();
+    else if (key == GLFW_KEY_R) panel.reset();
+    else if (key == GLFW_KEY_F12) panel.requestScreenshot();
+  }
+  return go_on;
 }
 
 // The session once the window and its GL context exist.
@@ -196,6 +209,7 @@ int session(const GuiSession& s, GLFWwindow* window) {
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   std::shared_ptr<const ViewImage> shown;  // the picture in the texture
   std::uint64_t uploads = 0, frames = 0;
+  double render_seconds = 0;  // drawing the pictures shown [s]
   int tex_w = 0, tex_h = 0;
   const Clock::time_point start = Clock::now();
   int code = 0;
@@ -219,6 +233,7 @@ int session(const GuiSession& s, GLFWwindow* window) {
       glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, img->width, img->height, 0, GL_RGB,
                    GL_UNSIGNED_BYTE, img->rgb.data());
       shown = img;
+      render_seconds += img->render_seconds;
       tex_w = img->width;
       tex_h = img->height;
       ++uploads;
@@ -227,7 +242,7 @@ int session(const GuiSession& s, GLFWwindow* window) {
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
-    shortcuts(panel);
+    if (!shortcuts(panel)) break;
     const ImVec2 size = ImGui::GetIO().DisplaySize;
 
     // The control panel on the right.
@@ -285,10 +300,10 @@ int session(const GuiSession& s, GLFWwindow* window) {
   const Published& last = *worker.latest();
   std::fprintf(stderr,
                "rbcflow gui: %llu window frames in %.1f s (%.1f frames/s), %llu view updates "
-               "(%.1f/s), t = %.3g s, step %llu\n",
+               "(%.1f/s, %.0f ms each to draw), t = %.3g s, step %llu\n",
                static_cast<unsigned long long>(frames), wall, frames / std::max(wall, 1e-9),
                static_cast<unsigned long long>(uploads), uploads / std::max(wall, 1e-9),
-               last.frame.t, static_cast<unsigned long long>(last.frame.step));
+               1e3 * render_seconds / std::max<double>(uploads, 1), last.frame.t, static_cast<unsigned long long>(last.frame.step));
   glDeleteTextures(1, &texture);
   return code;
 }
@@ -323,6 +338,7 @@ int runGui(const GuiSession& s) {
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the user's folder
   ImGui::StyleColorsLight();
+  glfwSetKeyCallback(window, onKey);  // before ImGui's, which calls it after its own
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
 

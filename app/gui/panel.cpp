@@ -269,6 +269,8 @@ void Panel::drawStatus() {
   if (ImGui::Button("Step (N)")) step();
   ImGui::SameLine();
   if (ImGui::Button("Reset (R)")) reset();
+  ImGui::SameLine();
+  ImGui::TextDisabled("ctrl+Q quits");
 
   ImGui::Text("%s   t = %.3f us   step %llu", workerStateName(p.state), p.frame.t * 1e6,
               static_cast<unsigned long long>(p.frame.step));
