@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
+  libglfw3-dev libimgui-dev libstb-dev xvfb xauth xdotool
 )
 missing=()
 for p in "${packages[@]}"; do

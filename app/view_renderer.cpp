@@ -3,6 +3,7 @@
 #include <vtkImageData.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
+#include <vtkRenderWindow.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <chrono>
@@ -51,6 +52,10 @@ ViewRenderer::ViewRenderer(const SimWorker& worker, ViewStyle style)
     std::unique_ptr<render::FrameRenderer> renderer;
     try {
       context = std::make_unique<render::OffscreenContext>();
+      // Without multisampling: llvmpipe draws a frame about 4x faster (~50 instead of ~200 ms
+      // at 1150 px for the default scene), which is what a live view needs; the saved frames
+      // keep their 8 samples.
+      context->window()->SetMultiSamples(0);
       renderer = std::make_unique<render::FrameRenderer>(*context);
     } catch (...) {
       ready.set_exception(std::current_exception());

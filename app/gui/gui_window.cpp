@@ -210,6 +210,7 @@ int session(const GuiSession& s, GLFWwindow* window) {
   std::shared_ptr<const ViewImage> shown;  // the picture in the texture
   std::uint64_t uploads = 0, frames = 0;
   double render_seconds = 0;  // drawing the pictures shown [s]
+  double frame_seconds = 0;   // window frames' work, without the frame cap's sleep [s]
   int tex_w = 0, tex_h = 0;
   const Clock::time_point start = Clock::now();
   int code = 0;
@@ -269,7 +270,7 @@ int session(const GuiSession& s, GLFWwindow* window) {
       ImGui::TextUnformatted(view->error().empty() ? "drawing the first frame ..."
                                                    : view->error().c_str());
     }
-    const float plot_h = std::clamp(ImGui::GetContentRegionAvail().y - 8, 120.0f, 320.0f);
+    const float plot_h = std::max(ImGui::GetContentRegionAvail().y - 8, 120.0f);
     panel.drawPlots(avail, plot_h);
     ImGui::End();
     // Render the view at the width it is shown, once it settles.
@@ -292,18 +293,22 @@ int session(const GuiSession& s, GLFWwindow* window) {
 
     // At most 60 frames/s, so that the window leaves the cores to the solver.
     const double spent = secondsSince(frame_start);
+    frame_seconds += spent;
     if (spent < kFramePeriod)
       std::this_thread::sleep_for(std::chrono::duration<double>(kFramePeriod - spent));
   }
 
   const double wall = secondsSince(start);
   const Published& last = *worker.latest();
+  // What the session cost, for the README's frame-rate figures.
+  const auto per = [](double total, std::uint64_t n) { return 1e3 * total / std::max<double>(n, 1); };
   std::fprintf(stderr,
-               "rbcflow gui: %llu window frames in %.1f s (%.1f frames/s), %llu view updates "
-               "(%.1f/s, %.0f ms each to draw), t = %.3g s, step %llu\n",
+               "rbcflow gui: %llu window frames in %.1f s (%.1f frames/s, %.1f ms of work each), "
+               "%llu view updates (%.1f/s, %.0f ms each to draw), t = %.3g s, step %llu\n",
                static_cast<unsigned long long>(frames), wall, frames / std::max(wall, 1e-9),
-               static_cast<unsigned long long>(uploads), uploads / std::max(wall, 1e-9),
-               1e3 * render_seconds / std::max<double>(uploads, 1), last.frame.t, static_cast<unsigned long long>(last.frame.step));
+               per(frame_seconds, frames), static_cast<unsigned long long>(uploads),
+               uploads / std::max(wall, 1e-9), per(render_seconds, uploads), last.frame.t,
+               static_cast<unsigned long long>(last.frame.step));
   glDeleteTextures(1, &texture);
   return code;
 }

@@ -255,9 +255,11 @@ void Panel::paramSlider(const char* label, const std::string& table_key, std::si
 }
 
 void Panel::drawControls() {
+  ImGui::PushItemWidth(190);  // room for the label and a value beside each slider
   drawStatus();
   drawCells();
   drawOutput();
+  ImGui::PopItemWidth();
 }
 
 void Panel::drawStatus() {
@@ -307,9 +309,12 @@ void Panel::drawCells() {
                                                     : "";
     ImGui::Text("cell %zu%s   DI %.3f   u %.4f m/s", k, role, pub_->frame.cells[k].di,
                 pub_->frame.cells[k].velocity.x());
-    paramSlider("K_b [J/m]", "cells[].bending_stiffness", k, 1.0, "%.3e");
+    // K_b in units of the healthy value: ImGui's log slider treats values below its format's
+    // precision as zero, so it cannot slide over 5e-13..2.5e-8 J/m directly.
+    paramSlider("K_b / healthy", "cells[].bending_stiffness", k, 1 / kHealthyBendingStiffness,
+                "x%.4g");
     ImGui::SameLine();
-    ImGui::Text("x%.3g", scene.cells[k].k_b / kHealthyBendingStiffness);
+    ImGui::TextDisabled("%.2e J/m", scene.cells[k].k_b);
     paramSlider("r_c [um]", "cells[].radius", k, 1e6, "%.3f");
     paramSlider("s* [-]", "cells[].area_ratio", k, 1.0, "%.3f");
     ImGui::PopID();
