@@ -48,11 +48,6 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-std::string text(const fs::path& file) {
-  std::ifstream f(file);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-
 void writeFile(const fs::path& file, const std::string& s) {
   std::ofstream f(file);
   f << s;
@@ -336,6 +331,11 @@ class Xvfb {
   pid_t pid_ = -1;
   std::string display_;
 };
+
+std::string text(const fs::path& file) {
+  std::ifstream f(file);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
 
 int sh(const std::string& cmd) {
   const int status = std::system(cmd.c_str());

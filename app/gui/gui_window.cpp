@@ -257,9 +257,12 @@ int session(const GuiSession& s, GLFWwindow* window) {
     // The view and, under it, the live plots.
     ImGui::SetNextWindowPos(ImVec2(0, 0));
     ImGui::SetNextWindowSize(ImVec2(size.x - kPanelWidth, size.y));
+    // No background of its own: the clear colour is it, and llvmpipe, whose time per frame
+    // grows with the pixels it fills, shades each pixel once less.
     ImGui::Begin("view", nullptr,
                  ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove |
-                     ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoBringToFrontOnFocus);
+                     ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                     ImGuiWindowFlags_NoBackground);
     const float avail = ImGui::GetContentRegionAvail().x;
     if (tex_w > 0) {
       const float h = avail * float(tex_h) / float(tex_w);
