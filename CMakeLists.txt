@@ -21,11 +21,13 @@ find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 # Rendering and VTK output (render/): Debian's VTK 9.1 is built for X only, so off-screen frames
-# come from an EGL context of our own (render/offscreen.cpp).
+# come from an EGL context of our own, or from VTK's X window on an X display such as Xvfb
+# (render/offscreen*.cpp).
 find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage RenderingOpenGL2
   RenderingCore ChartsCore ViewsContext2D RenderingContextOpenGL2 RenderingFreeType
   InteractionStyle RenderingAnnotation)
-find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(OpenGL REQUIRED COMPONENTS EGL GLX)
+find_package(X11 REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.

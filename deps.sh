@@ -6,7 +6,7 @@ packages=(
   cmake g++ make pkg-config
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
+  libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth ffmpeg
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -76,8 +76,8 @@ int renderCommand(const RenderOptions& o) {
       return kExitBadInput;
     }
   }
-  std::fprintf(stderr, "rbcflow render: %zu frame%s written to %s\n", last - first,
-               last - first == 1 ? "" : "s", frames.c_str());
+  std::fprintf(stderr, "rbcflow render: %zu frame%s written to %s (OpenGL %s)\n", last - first,
+               last - first == 1 ? "" : "s", frames.c_str(), context.describe().c_str());
   return kExitOk;
 }
 

@@ -239,6 +239,8 @@ int runCommand(const RunOptions& o) {
   }
   output.checkpoint(makeCheckpoint(sim, resolved, "final"));
   output.close("complete");
+  if (!output.glDescription().empty())
+    std::fprintf(stderr, "rbcflow: frames drawn with OpenGL %s\n", output.glDescription().c_str());
   plotsAndMovie(out, *spec, true);
   const GlobalDiagnostics g = sim.diagnostics();
   printCellSummary(sim);

@@ -2,6 +2,8 @@
 // sweep, movie, render, plot.
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
+
 #include "app/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -90,6 +92,14 @@ int main(int argc, char** argv) {
   c_plot->add_option("outdir", plot.runs, "Output folders of runs, overlaid")->required();
   c_plot->add_option("--out", plot.out, "Folder for plots/ (default: the first OUTDIR)");
 
+  // --gl on the commands that render: the same as RBCFLOW_GL (render/offscreen.hpp), which it sets
+  // before any thread starts.
+  std::string gl;
+  for (CLI::App* c : {c_run, c_render, c_plot})
+    c->add_option("--gl", gl, "OpenGL backend: auto (EGL, then GLX on $DISPLAY), egl or glx "
+                              "(default: $RBCFLOW_GL, else auto)")
+        ->check(CLI::IsMember({"auto", "egl", "glx"}));
+
   try {
     cli.parse(argc, argv);
     if (*c_run && run.scene.empty() && run.restart.empty())
@@ -98,6 +108,7 @@ int main(int argc, char** argv) {
     const int code = cli.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
+  if (!gl.empty()) setenv("RBCFLOW_GL", gl.c_str(), 1);
 
   try {
     if (*c_run) return runCommand(run);

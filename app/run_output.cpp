@@ -110,6 +110,7 @@ void RunOutput::frame(FrameSnapshot s) {
 void RunOutput::writePng(const FrameSnapshot& s) {
   if (!renderer_) {
     gl_ = std::make_unique<render::OffscreenContext>();
+    gl_description_ = gl_->describe();
     renderer_ = std::make_unique<render::FrameRenderer>(*gl_);
   }
   char name[32];

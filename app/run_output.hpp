@@ -50,6 +50,8 @@ class RunOutput {
   void close(const std::string& status);
 
   std::size_t framesWritten() const { return frames_; }
+  // The OpenGL backend and renderer PNG frames were drawn with ("" if none); valid after close().
+  const std::string& glDescription() const { return gl_description_; }
 
  private:
   void writePng(const FrameSnapshot& s);
@@ -65,6 +67,7 @@ class RunOutput {
   std::vector<std::string> png_fields_;  // what the renderer needs in its polydata
   std::unique_ptr<render::OffscreenContext> gl_;
   std::unique_ptr<render::FrameRenderer> renderer_;
+  std::string gl_description_;
   std::size_t png_index_ = 0;
   std::size_t frames_ = 0;
   bool closed_ = false;

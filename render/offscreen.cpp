@@ -1,4 +1,5 @@
-// EGL surfaceless context and the VTK window that draws into it (see offscreen.hpp).
+// Backend choice, the EGL surfaceless backend and the VTK window that draws into it (see
+// offscreen.hpp; the GLX backend is in offscreen_glx.cpp).
 #include "render/offscreen.hpp"
 
 #include <EGL/egl.h>
@@ -10,6 +11,10 @@
 #include <vtk_glew.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "render/offscreen_backend.hpp"
 
 namespace rbcflow::render {
 
@@ -18,7 +23,7 @@ namespace {
 std::string eglFailure(const char* step) {
   char code[16];
   std::snprintf(code, sizeof code, "0x%04X", unsigned(eglGetError()));
-  return std::string("no off-screen OpenGL context: ") + step + " failed (EGL error " + code + ")";
+  return std::string(step) + " failed (EGL error " + code + ")";
 }
 
 // A generic VTK window bound to one EGL context. VTK's own initialisation calls glewInit(),
@@ -71,88 +76,156 @@ class EglRenderWindow : public vtkGenericOpenGLRenderWindow {
 };
 vtkStandardNewMacro(EglRenderWindow);
 
+// The EGL context on Mesa's surfaceless platform, current with no surface, and its window.
+class EglBackend : public detail::OffscreenBackend {
+ public:
+  EglBackend() {
+    // Mesa's surfaceless platform: rendering with no window system and no GPU (llvmpipe).
+    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+        eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    if (!get_display) throw OffscreenError("EGL has no eglGetPlatformDisplayEXT");
+    EGLDisplay display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0, minor = 0;
+    if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor))
+      throw OffscreenError(eglFailure("eglInitialize on EGL_PLATFORM_SURFACELESS_MESA") +
+                           "; is Mesa's EGL (libegl-mesa0) installed?");
+
+    // An RGBA8 pbuffer-capable config with depth, for the desktop OpenGL API.
+    // clang-format off
+    const EGLint config_attribs[] = {
+        EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
+        EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
+        EGL_DEPTH_SIZE, 24,
+        EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+        EGL_NONE};
+    // clang-format on
+    EGLConfig config;
+    EGLint n = 0;
+    if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1)
+      throw OffscreenError(eglFailure("eglChooseConfig (RGBA8, depth 24, OpenGL)"));
+    if (!eglBindAPI(EGL_OPENGL_API)) throw OffscreenError(eglFailure("eglBindAPI(OpenGL)"));
+
+    // OpenGL 3.2 compatibility profile, what VTK 9.1's shaders need; current with no surface.
+    // clang-format off
+    const EGLint context_attribs[] = {
+        EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 2,
+        EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT,
+        EGL_NONE};
+    // clang-format on
+    EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
+    if (context == EGL_NO_CONTEXT)
+      throw OffscreenError(eglFailure("eglCreateContext (OpenGL 3.2 compatibility)"));
+    if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+      const std::string msg = eglFailure("eglMakeCurrent without a surface");
+      eglDestroyContext(display, context);
+      throw OffscreenError(msg);
+    }
+    display_ = display;
+    context_ = context;
+
+    // The VTK window: it never creates a context of its own and renders into VTK's framebuffers.
+    auto window = vtkSmartPointer<EglRenderWindow>::New();
+    window->bind(display, context);
+    window->SetOwnContext(false);
+    window->SetOffScreenRendering(true);
+    window->SetReadyForRendering(true);
+    window->SetMultiSamples(8);
+    window->InitializeFromCurrentContext();
+    if (const std::string error = window->initError(); !error.empty()) {
+      window = nullptr;
+      eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      eglDestroyContext(display, context);
+      throw OffscreenError(error);
+    }
+    renderer_ = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    window_ = window;
+  }
+
+  ~EglBackend() override {
+    // VTK frees its GL resources while the context is still current, then the context goes.
+    window_->Finalize();
+    window_ = nullptr;
+    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(display_, context_);
+    // The display stays initialised: EGL shares it between every context of the process.
+  }
+
+  vtkRenderWindow* window() const override { return window_; }
+
+ private:
+  EGLDisplay display_ = EGL_NO_DISPLAY;
+  EGLContext context_ = EGL_NO_CONTEXT;
+  vtkSmartPointer<EglRenderWindow> window_;
+};
+
+const char* choiceName(GlChoice c) {
+  switch (c) {
+    case GlChoice::Egl: return "egl";
+    case GlChoice::Glx: return "glx";
+    default: return "auto";
+  }
+}
+
 }  // namespace
 
-OffscreenContext::OffscreenContext() {
-  // Mesa's surfaceless platform: rendering with no window system and no GPU (llvmpipe).
-  auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-      eglGetProcAddress("eglGetPlatformDisplayEXT"));
-  if (!get_display)
-    throw OffscreenError("no off-screen OpenGL context: EGL has no eglGetPlatformDisplayEXT");
-  EGLDisplay display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-  EGLint major = 0, minor = 0;
-  if (display == EGL_NO_DISPLAY || !eglInitialize(display, &major, &minor))
-    throw OffscreenError(eglFailure("eglInitialize on EGL_PLATFORM_SURFACELESS_MESA") +
-                         "; is Mesa's EGL (libegl-mesa0) installed?");
+namespace detail {
+std::unique_ptr<OffscreenBackend> makeEglBackend() {
+  return std::make_unique<EglBackend>();
+}
+}  // namespace detail
 
-  // An RGBA8 pbuffer-capable config with depth, for the desktop OpenGL API.
-  // clang-format off
-  const EGLint config_attribs[] = {
-      EGL_SURFACE_TYPE, EGL_PBUFFER_BIT,
-      EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-      EGL_DEPTH_SIZE, 24,
-      EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-      EGL_NONE};
-  // clang-format on
-  EGLConfig config;
-  EGLint n = 0;
-  if (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1)
-    throw OffscreenError(eglFailure("eglChooseConfig (RGBA8, depth 24, OpenGL)"));
-  if (!eglBindAPI(EGL_OPENGL_API)) throw OffscreenError(eglFailure("eglBindAPI(OpenGL)"));
+GlChoice glChoiceFromEnvironment() {
+  const char* v = std::getenv("RBCFLOW_GL");
+  const std::string value = v ? v : "";
+  if (value.empty() || value == "auto") return GlChoice::Auto;
+  if (value == "egl") return GlChoice::Egl;
+  if (value == "glx") return GlChoice::Glx;
+  throw OffscreenError("RBCFLOW_GL=" + value + ": unknown OpenGL backend; use auto, egl or glx");
+}
 
-  // OpenGL 3.2 compatibility profile, what VTK 9.1's shaders need; current with no surface.
-  // clang-format off
-  const EGLint context_attribs[] = {
-      EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 2,
-      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT,
-      EGL_NONE};
-  // clang-format on
-  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
-  if (context == EGL_NO_CONTEXT)
-    throw OffscreenError(eglFailure("eglCreateContext (OpenGL 3.2 compatibility)"));
-  if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
-    const std::string msg = eglFailure("eglMakeCurrent without a surface");
-    eglDestroyContext(display, context);
+OffscreenContext::OffscreenContext(GlChoice choice) {
+  // Each backend the choice allows, in order, until one makes a context; every failure is kept
+  // for the message. auto tries glx only where an X display is named.
+  std::vector<std::string> failures;
+  const char* x_display = std::getenv("DISPLAY");
+  const bool has_display = x_display && *x_display;
+  if (choice != GlChoice::Glx) try {
+      impl_ = detail::makeEglBackend();
+      backend_ = "egl";
+    } catch (const OffscreenError& e) {
+      failures.push_back(std::string("egl: ") + e.what());
+    }
+  if (!impl_ && choice != GlChoice::Egl) {
+    if (choice == GlChoice::Auto && !has_display) {
+      failures.push_back("glx: not tried, $DISPLAY is not set");
+    } else try {
+        impl_ = detail::makeGlxBackend();
+        backend_ = "glx";
+      } catch (const OffscreenError& e) {
+        failures.push_back(std::string("glx: ") + e.what());
+      }
+  }
+  if (!impl_) {
+    std::string msg = std::string("no off-screen OpenGL context (RBCFLOW_GL=") +
+                      choiceName(choice) + "):";
+    for (const std::string& f : failures) msg += " " + f + ";";
+    msg += " without a GPU or X server, run under Xvfb: RBCFLOW_GL=glx xvfb-run -a rbcflow ...";
     throw OffscreenError(msg);
   }
-  display_ = display;
-  context_ = context;
-
-  // The VTK window: it never creates a context of its own and renders into VTK's framebuffers.
-  auto window = vtkSmartPointer<EglRenderWindow>::New();
-  window->bind(display, context);
-  window->SetOwnContext(false);
-  window->SetOffScreenRendering(true);
-  window->SetReadyForRendering(true);
-  window->SetMultiSamples(8);
-  window->InitializeFromCurrentContext();
-  if (const std::string error = window->initError(); !error.empty()) {
-    window = nullptr;
-    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    eglDestroyContext(display, context);
-    throw OffscreenError("no off-screen OpenGL context: " + error);
-  }
-  renderer_ = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-  window_ = window;
+  renderer_ = impl_->renderer();
 }
 
-OffscreenContext::~OffscreenContext() {
-  // VTK frees its GL resources while the context is still current, then the context goes.
-  if (window_) window_->Finalize();
-  window_ = nullptr;
-  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-  eglDestroyContext(display_, context_);
-  // The display stays initialised: EGL shares it between every context of the process.
-}
+OffscreenContext::~OffscreenContext() = default;
 
 vtkRenderWindow* OffscreenContext::window() const {
-  return window_;
+  return impl_->window();
 }
 
 vtkSmartPointer<vtkImageData> OffscreenContext::renderImage() {
-  window_->Render();
+  vtkRenderWindow* window = impl_->window();
+  window->Render();
   auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
-  grab->SetInput(window_);
+  grab->SetInput(window);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();

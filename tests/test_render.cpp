@@ -12,12 +12,19 @@
 // (both checked below, so the metric stays sensitive). Text comes from FreeType on the CPU and is
 // the same wherever Debian 12's packages are; another font engine needs new goldens.
 //
+// The goldens are compared through both context backends: EGL surfaceless (the Render suite) and
+// GLX on an Xvfb server the RenderGlx suite starts itself (same metric, same goldens).
+//
 // Regenerate the goldens after an intended change of the look:
 //   RBCFLOW_UPDATE_GOLDEN=1 ./build/tests/rbcflow_tests --gtest_filter='Render.*Golden'
 // then look at tests/golden/*.png and commit them.
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vtkImageData.h>
 #include <vtkPNGReader.h>
 #include <vtkPolyData.h>
@@ -165,34 +172,44 @@ vtkSmartPointer<vtkImageData> readPng(const fs::path& file) {
   return image;
 }
 
-// Compare `image` with tests/golden/`name`.png; on a failure write the actual image and the diff
-// under build/tests/render_failures/ and say so. RBCFLOW_UPDATE_GOLDEN=1 rewrites the golden.
-void expectMatchesGolden(vtkImageData* image, const std::string& name) {
+// Compare `image` with tests/golden/`name`.png and print the difference; on a failure write the
+// actual image and the diff under build/tests/render_failures/ as `label`_actual.png and
+// `label`_diff.png and say so.
+void expectMatches(vtkImageData* image, const std::string& name, const std::string& label) {
   const fs::path golden = kGolden / (name + ".png");
+  ASSERT_TRUE(fs::exists(golden)) << golden << " missing; run with RBCFLOW_UPDATE_GOLDEN=1";
+  auto diff = vtkSmartPointer<vtkImageData>::New();
+  const double d = blockDifference(image, readPng(golden), diff);
+  std::printf("%s: %.3f%% of 4x4 blocks differ from %s\n", label.c_str(), 100 * d, golden.c_str());
+  if (d > kMaxDifferingBlocks) {
+    fs::create_directories(kFailures);
+    writePngAtomically(image, kFailures / (label + "_actual.png"));
+    if (diff->GetNumberOfPoints() > 0) writePngAtomically(diff, kFailures / (label + "_diff.png"));
+  }
+  EXPECT_LE(d, kMaxDifferingBlocks) << label << ": " << 100 * d << "% of 4x4 blocks differ from "
+                                    << golden << "; actual and diff images in " << kFailures;
+}
+
+// expectMatches, or with RBCFLOW_UPDATE_GOLDEN=1 rewrite the golden from `image`.
+void expectMatchesGolden(vtkImageData* image, const std::string& name) {
   if (const char* u = std::getenv("RBCFLOW_UPDATE_GOLDEN"); u && std::string(u) == "1") {
+    const fs::path golden = kGolden / (name + ".png");
     fs::create_directories(kGolden);
     writePngAtomically(image, golden);
     std::printf("golden rewritten: %s\n", golden.c_str());
     return;
   }
-  ASSERT_TRUE(fs::exists(golden)) << golden << " missing; run with RBCFLOW_UPDATE_GOLDEN=1";
-  auto diff = vtkSmartPointer<vtkImageData>::New();
-  const double d = blockDifference(image, readPng(golden), diff);
-  if (d > kMaxDifferingBlocks) {
-    fs::create_directories(kFailures);
-    writePngAtomically(image, kFailures / (name + "_actual.png"));
-    if (diff->GetNumberOfPoints() > 0) writePngAtomically(diff, kFailures / (name + "_diff.png"));
-  }
-  EXPECT_LE(d, kMaxDifferingBlocks) << name << ": " << 100 * d << "% of 4x4 blocks differ from "
-                                    << golden << "; actual and diff images in " << kFailures;
+  expectMatches(image, name, name);
 }
 
-// One GL context for the whole suite; every test skips with the reason if there is none.
+// One GL context for the whole suite, as RBCFLOW_GL chooses (auto when unset). Every test skips
+// with the reason if auto finds none at all; a backend chosen by name must work.
 class Render : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     try {
       context_ = new OffscreenContext();
+      std::printf("OpenGL: %s\n", context_->describe().c_str());
     } catch (const OffscreenError& e) {
       skip_reason_ = e.what();
     }
@@ -202,7 +219,9 @@ class Render : public ::testing::Test {
     context_ = nullptr;
   }
   void SetUp() override {
-    if (!context_) GTEST_SKIP() << skip_reason_;
+    if (context_) return;
+    if (glChoiceFromEnvironment() != GlChoice::Auto) FAIL() << skip_reason_;
+    GTEST_SKIP() << skip_reason_;
   }
   static OffscreenContext* context_;
   static std::string skip_reason_;
@@ -365,6 +384,7 @@ TEST_F(Render, RenderCommandWritesOnePngPerFrame) {
   // Nothing from VTK or GLEW on stderr (GLEW's GLX complaint is handled by the window).
   EXPECT_EQ(err.find("GLEW"), std::string::npos) << err;
   EXPECT_EQ(err.find("ERR"), std::string::npos) << err;
+  EXPECT_NE(err.find("(OpenGL "), std::string::npos) << err;  // which backend drew
   for (const char* f : {"frame_000000.png", "frame_000001.png", "frame_000002.png"})
     EXPECT_GT(fs::file_size(dir / "frames" / f), 1000u) << f;
   EXPECT_FALSE(fs::exists(dir / "frames" / "frame_000003.png"));
@@ -406,11 +426,22 @@ TEST_F(Render, RenderCommandBadInputExitsNonZeroNamingTheCause) {
   fs::remove(second);
   EXPECT_EQ(runCli("render " + dir.string() + " --frame 1", &err), 1);
   EXPECT_NE(err.find(second.filename().string()), std::string::npos) << err;
-  // No GL context (GLVND finds no EGL vendor): a message, not a crash.
-  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err,
-                   "__EGL_VENDOR_LIBRARY_FILENAMES=/none.json"),
-            1);
-  EXPECT_NE(err.find("no off-screen OpenGL context"), std::string::npos) << err;
+  // No GL context (GLVND finds no EGL vendor, no X display): a message listing each attempt and
+  // the way out, not a crash.
+  const std::string no_gl = "__EGL_VENDOR_LIBRARY_FILENAMES=/none.json DISPLAY=";
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err, no_gl), 1);
+  EXPECT_NE(err.find("no off-screen OpenGL context (RBCFLOW_GL=auto)"), std::string::npos) << err;
+  EXPECT_NE(err.find("egl: eglInitialize"), std::string::npos) << err;
+  EXPECT_NE(err.find("glx: not tried, $DISPLAY is not set"), std::string::npos) << err;
+  EXPECT_NE(err.find("xvfb-run"), std::string::npos) << err;
+  // GLX chosen without a display; an unknown backend in RBCFLOW_GL or --gl.
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err, no_gl + " RBCFLOW_GL=glx"), 1);
+  EXPECT_NE(err.find("glx: XOpenDisplay failed: no X server at DISPLAY=(unset)"),
+            std::string::npos) << err;
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0", &err, "RBCFLOW_GL=osmesa"), 1);
+  EXPECT_NE(err.find("RBCFLOW_GL=osmesa: unknown OpenGL backend"), std::string::npos) << err;
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0 --gl osmesa", &err), 2);
+  EXPECT_NE(err.find("--gl"), std::string::npos) << err;
   fs::remove(dir / "series.pvd");
   EXPECT_EQ(runCli("render " + dir.string(), &err), 1);
   EXPECT_NE(err.find("series.pvd"), std::string::npos) << err;
@@ -472,4 +503,158 @@ TEST_F(Render, PlotCommandExitCodes) {
   EXPECT_EQ(runCli("plot " + (a / "nowhere").string(), &err), 2);
   EXPECT_EQ(runCli("plot " + bare.string(), &err), 1);
   EXPECT_NE(err.find("diagnostics.h5"), std::string::npos) << err;
+}
+
+namespace {
+
+// An Xvfb server of our own: it picks a free display number and tells it through -displayfd, so
+// parallel tests never collide. Stopped (SIGTERM to its pid) when destroyed. `error` says why
+// there is none.
+class Xvfb {
+ public:
+  Xvfb() {
+    const fs::path log = fs::temp_directory_path() / ("rbcflow_xvfb_" + std::to_string(getpid()) + ".log");
+    int fds[2];
+    if (pipe(fds) != 0) {
+      error_ = "pipe failed";
+      return;
+    }
+    const std::string fd = std::to_string(fds[1]);
+    pid_ = fork();
+    if (pid_ == 0) {
+      // The child: Xvfb's own messages go to the log.
+      close(fds[0]);
+      const int out = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (out >= 0) {
+        dup2(out, 1);
+        dup2(out, 2);
+      }
+      execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1280x1024x24", "-nolisten",
+             "tcp", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(fds[1]);
+    // The display number, a line on the pipe, within 20 s.
+    std::string number;
+    pollfd p{fds[0], POLLIN, 0};
+    char c = 0;
+    while (poll(&p, 1, 20000) == 1 && read(fds[0], &c, 1) == 1 && c != '\n') number += c;
+    close(fds[0]);
+    if (number.empty()) {
+      std::ifstream f(log);
+      error_ = "Xvfb did not start (is the xvfb package installed? deps.sh installs it): " +
+               std::string(std::istreambuf_iterator<char>(f), {});
+      stop();
+      return;
+    }
+    display_ = ":" + number;
+  }
+  ~Xvfb() { stop(); }
+  const std::string& display() const { return display_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  void stop() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+    pid_ = -1;
+  }
+  pid_t pid_ = -1;
+  std::string display_, error_;
+};
+
+}  // namespace
+
+// The GLX backend on an Xvfb server of the suite's own: the same goldens, the same metric. No
+// skip: CI installs xvfb (deps.sh), and a missing server or GLX is a failure.
+class RenderGlx : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    xvfb_ = new Xvfb();
+    if (!xvfb_->error().empty()) {
+      error_ = xvfb_->error();
+      return;
+    }
+    const char* old = std::getenv("DISPLAY");
+    old_display_ = old ? std::optional<std::string>(old) : std::nullopt;
+    setenv("DISPLAY", xvfb_->display().c_str(), 1);
+    try {
+      context_ = new OffscreenContext(GlChoice::Glx);
+      std::printf("OpenGL: %s on DISPLAY=%s\n", context_->describe().c_str(),
+                  xvfb_->display().c_str());
+    } catch (const OffscreenError& e) {
+      error_ = e.what();
+    }
+  }
+  static void TearDownTestSuite() {
+    delete context_;
+    context_ = nullptr;
+    delete xvfb_;
+    xvfb_ = nullptr;
+    if (old_display_) setenv("DISPLAY", old_display_->c_str(), 1);
+    else unsetenv("DISPLAY");
+  }
+  void SetUp() override {
+    if (!context_) FAIL() << "no GLX context on Xvfb: " << error_;
+  }
+  static Xvfb* xvfb_;
+  static OffscreenContext* context_;
+  static std::string error_;
+  static std::optional<std::string> old_display_;
+};
+Xvfb* RenderGlx::xvfb_ = nullptr;
+OffscreenContext* RenderGlx::context_ = nullptr;
+std::string RenderGlx::error_;
+std::optional<std::string> RenderGlx::old_display_;
+
+TEST_F(RenderGlx, TheContextIsGlx) {
+  EXPECT_EQ(context_->backend(), "glx");
+  EXPECT_FALSE(context_->rendererName().empty());
+}
+
+TEST_F(RenderGlx, PhaseColoursMatchTheGolden) {
+  FrameRenderer r(*context_);
+  expectMatches(r.render(tinyPolyData(), testStyle()), "tiny_phase", "tiny_phase_glx");
+}
+
+TEST_F(RenderGlx, PressureColoursMatchTheGolden) {
+  FrameRenderer r(*context_);
+  expectMatches(r.render(tinyPolyData(), testStyle("pressure")), "tiny_pressure",
+                "tiny_pressure_glx");
+}
+
+// A run's writer thread makes its context there: a second X connection on another thread.
+TEST_F(RenderGlx, AContextOnAWorkerThreadRendersTheSameFrame) {
+  std::optional<std::string> error;
+  vtkSmartPointer<vtkImageData> image;
+  std::thread worker([&] {
+    try {
+      OffscreenContext own(GlChoice::Glx);
+      FrameRenderer r(own);
+      image = r.render(tinyPolyData(), testStyle());
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  worker.join();
+  ASSERT_FALSE(error) << *error;
+  expectMatches(image, "tiny_phase", "tiny_phase_glx_thread");
+}
+
+// auto falls back to GLX when EGL cannot make a context (GLVND finds no EGL vendor), and the
+// command says which backend drew; --gl egl then fails, listing the attempt.
+TEST_F(RenderGlx, AutoFallsBackToGlxAndTheCommandSaysSo) {
+  const fs::path dir = scratch("glx_fallback");
+  writeTinySeries(dir);
+  const std::string no_egl = "__EGL_VENDOR_LIBRARY_FILENAMES=/none.json DISPLAY=" + xvfb_->display();
+  std::string err;
+  ASSERT_EQ(runCli("render " + dir.string() + " --frame 0 --width 400", &err, no_egl), 0) << err;
+  EXPECT_NE(err.find("(OpenGL glx, "), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(dir / "frames" / "frame_000000.png"));
+  EXPECT_EQ(runCli("render " + dir.string() + " --frame 0 --gl egl", &err, no_egl), 1);
+  EXPECT_NE(err.find("RBCFLOW_GL=egl"), std::string::npos) << err;
+  EXPECT_NE(err.find("egl: eglInitialize"), std::string::npos) << err;
+  EXPECT_EQ(err.find("glx:"), std::string::npos) << err;
 }
