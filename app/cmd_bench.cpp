@@ -36,20 +36,17 @@ SceneSpec benchScene(int columns) {
   return s;
 }
 
-// The cost of output: the same `frames * every` steps from the same state, once without output
-// and once with a frame (diagnostics row, .vtp, fields.h5, PNG) every `every` steps handed to the
-// writer thread, which writes while the solver steps on; the wait for the last write counts.
-// Returns (time with) / (time without) - 1.
+// The cost of output: the same `frames * every` steps from the same state, once without output,
+// once with a frame of files (diagnostics row, .vtp, fields.h5) every `every` steps and once with
+// those and a PNG, each frame handed to the writer thread, which writes while the solver steps
+// on; the wait for the last write counts. Overheads are (time with) / (time without) - 1, all
+// three times from one call, so that a machine's load drifts less between them. The writer's CPU
+// time per frame says what the writing itself costs, whatever the scheduling.
 nlohmann::json outputOverhead(int threads, int every, int frames) {
   namespace fs = std::filesystem;
   using clock = std::chrono::steady_clock;
   SceneSpec spec = benchScene(256);
   spec.h5_fields = true;
-  spec.render_frames = true;
-  const std::string scene = writeSceneToml(spec);
-  const fs::path dir = fs::temp_directory_path() / ("rbcflow_bench_output_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
   Simulation sim(spec);
   const DynamicState start = sim.dynamicState();
 
@@ -57,21 +54,44 @@ nlohmann::json outputOverhead(int threads, int every, int frames) {
   for (int s = 0; s < frames * every; ++s) sim.step();
   const double without = std::chrono::duration<double>(clock::now() - t0).count();
 
-  sim.restore(start);
-  t0 = clock::now();
-  {
-    RunOutput out(dir, spec, scene, std::nullopt);
-    const std::uint64_t fp = sceneFingerprint(scene);
-    for (int s = 1; s <= frames * every; ++s) {
-      sim.step();
-      if (s % every == 0) out.frame(takeSnapshot(sim, fp));
+  // One timed run with output into a fresh folder; returns wall time and writer CPU time.
+  auto withOutput = [&](bool png) {
+    spec.render_frames = png;
+    const std::string scene = writeSceneToml(spec);
+    const fs::path dir =
+        fs::temp_directory_path() / ("rbcflow_bench_output_" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    sim.restore(start);
+    const auto t0 = clock::now();
+    double cpu = 0;
+    {
+      RunOutput out(dir, spec, scene, std::nullopt);
+      const std::uint64_t fp = sceneFingerprint(scene);
+      for (int s = 1; s <= frames * every; ++s) {
+        sim.step();
+        if (s % every == 0) out.frame(takeSnapshot(sim, fp));
+      }
+      out.close("complete");
+      cpu = out.writerCpuSeconds();
     }
-    out.close("complete");
-  }
-  const double with = std::chrono::duration<double>(clock::now() - t0).count();
-  fs::remove_all(dir);
-  return {{"case", "output"}, {"threads", threads}, {"every_steps", every}, {"frames", frames},
-          {"wall_without_s", without}, {"wall_with_s", with}, {"overhead", with / without - 1}};
+    const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+    fs::remove_all(dir);
+    return std::pair{wall, cpu};
+  };
+  const auto [files, files_cpu] = withOutput(false);
+  const auto [png, png_cpu] = withOutput(true);
+  return {{"case", "output"},
+          {"threads", threads},
+          {"every_steps", every},
+          {"frames", frames},
+          {"wall_without_s", without},
+          {"wall_files_s", files},
+          {"wall_with_s", png},
+          {"writer_cpu_files_s", files_cpu},
+          {"writer_cpu_with_s", png_cpu},
+          {"overhead_files", files / without - 1},
+          {"overhead", png / without - 1}};
 }
 
 double residentMiB() {
@@ -131,8 +151,11 @@ int benchCommand(const BenchOptions& o) {
       const nlohmann::json out = outputOverhead(threads, o.output_every, 3);
       if (o.json) std::printf("%s\n", out.dump().c_str());
       else
-        std::printf("  output every %d steps (diagnostics, .vtp, fields.h5, PNG on the writer thread): "
-                    "%+.1f %% run time\n", o.output_every, 100 * out["overhead"].get<double>());
+        std::printf("  output every %d steps on the writer thread: diagnostics, .vtp, fields.h5 "
+                    "%+.1f %% run time (writer %.2f s CPU), and PNG frames %+.1f %% (%.2f s CPU)\n",
+                    o.output_every, 100 * out["overhead_files"].get<double>(),
+                    out["writer_cpu_files_s"].get<double>(), 100 * out["overhead"].get<double>(),
+                    out["writer_cpu_with_s"].get<double>());
       std::fflush(stdout);
     }
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <vtkPolyData.h>
@@ -77,6 +78,11 @@ RunOutput::RunOutput(const fs::path& dir, const SceneSpec& spec, const std::stri
     style_.color_by = spec.render_color_by;
     if (!style_.color_by.empty()) png_fields_.push_back(style_.color_by);
     png_index_ = resume ? resume->frames : 0;
+    // llvmpipe rasterises in the writer thread itself rather than in one thread per core of its
+    // own, unless the user chose otherwise: while the solver's threads hold every core, extra
+    // rasteriser threads only preempt them (and one preempted OpenMP thread stalls the rest at
+    // the next barrier). Read when the first context of the process is made, which is later.
+    setenv("LP_NUM_THREADS", "0", 0);
     std::error_code ec;
     fs::create_directories(dir / "frames", ec);
     if (ec) throw std::runtime_error((dir / "frames").string() + ": cannot create folder (" +

@@ -52,6 +52,8 @@ class RunOutput {
   std::size_t framesWritten() const { return frames_; }
   // The OpenGL backend and renderer PNG frames were drawn with ("" if none); valid after close().
   const std::string& glDescription() const { return gl_description_; }
+  // CPU time spent writing so far, on the writer thread [s] (all of it: see the constructor).
+  double writerCpuSeconds() { return thread_.cpuSeconds(); }
 
  private:
   void writePng(const FrameSnapshot& s);

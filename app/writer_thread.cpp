@@ -1,5 +1,7 @@
 #include "app/writer_thread.hpp"
 
+#include <ctime>
+
 namespace rbcflow::app {
 
 WriterThread::WriterThread(std::size_t capacity) : capacity_(capacity), thread_([this] { run(); }) {}
@@ -32,7 +34,20 @@ void WriterThread::finish() {
   if (error_) std::rethrow_exception(error_);
 }
 
-// Jobs run one at a time, in order; after an error the rest are dropped.
+double WriterThread::cpuSeconds() {
+  std::lock_guard lock(m_);
+  return cpu_seconds_;
+}
+
+namespace {
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
+// Jobs run one at a time, in order; after an error the rest are dropped. Their CPU time adds up.
 void WriterThread::run() {
   std::unique_lock lock(m_);
   while (true) {
@@ -43,12 +58,15 @@ void WriterThread::run() {
     busy_ = true;
     lock.unlock();
     std::exception_ptr err;
+    const double cpu0 = threadCpuSeconds();
     try {
       job();
     } catch (...) {
       err = std::current_exception();
     }
+    const double cpu = threadCpuSeconds() - cpu0;
     lock.lock();
+    cpu_seconds_ += cpu;
     busy_ = false;
     if (err && !error_) error_ = err;
     if (error_) jobs_.clear();

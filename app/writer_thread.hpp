@@ -25,6 +25,8 @@ class WriterThread {
   void check();
   // Wait until every queued job has run, then rethrow the first job error, if any.
   void finish();
+  // CPU time the jobs took on this thread so far [s] (work they hand to other threads excluded).
+  double cpuSeconds();
 
  private:
   void run();
@@ -34,6 +36,7 @@ class WriterThread {
   std::condition_variable cv_;
   std::deque<std::function<void()>> jobs_;
   bool busy_ = false, stop_ = false;
+  double cpu_seconds_ = 0;
   std::exception_ptr error_;
   std::thread thread_;
 };

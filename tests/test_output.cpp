@@ -11,11 +11,13 @@
 #include <vtkXMLPolyDataReader.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <stdexcept>
+#include <thread>
 
 #include "app/writer_thread.hpp"
 #include "render/polydata.hpp"
@@ -151,6 +153,23 @@ TEST(WriterThread, RunsJobsInOrderAndReportsTheFirstError) {
     EXPECT_STREQ(e.what(), "disk full");
   }
   EXPECT_THROW(w.check(), std::runtime_error);
+}
+
+// The writer counts the CPU time its jobs take on its thread, not the time they wait.
+TEST(WriterThread, CountsTheCpuTimeOfItsJobs) {
+  app::WriterThread w;
+  w.post([] { std::this_thread::sleep_for(std::chrono::milliseconds(100)); });
+  w.finish();
+  EXPECT_LT(w.cpuSeconds(), 0.02);
+  w.post([] {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    volatile double x = 0;
+    while (std::chrono::steady_clock::now() < end) x = x + 1;
+  });
+  w.finish();
+  // 100 ms of busy wall time; on a loaded machine the thread gets only part of it.
+  EXPECT_GT(w.cpuSeconds(), 0.01);
+  EXPECT_LT(w.cpuSeconds(), 0.15);
 }
 
 // Item 2: the series opens in VTK's XML reader (ParaView's) with every array, the membranes as
