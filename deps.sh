@@ -6,8 +6,8 @@ packages=(
   cmake g++ make pkg-config
   libeigen3-dev libhdf5-dev hdf5-tools libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri ffmpeg
-  libglfw3-dev libimgui-dev libstb-dev xvfb xauth xdotool
+  libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth ffmpeg
+  libglfw3-dev libimgui-dev libstb-dev xdotool
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -25,7 +25,9 @@ std::vector<std::string> spacingAssignments(const SceneSpec& s, const std::vecto
   return out;
 }
 
-double maxSpacing(const SceneSpec& s) { return s.length; }
+double maxSpacing(const SceneSpec& s) {
+  return s.length;
+}
 
 std::string assignment(const std::string& element_key, double value) {
   return element_key + "=" + formatTomlValue(value);
@@ -40,8 +42,7 @@ void CellHistory::clear() {
 
 void CellHistory::add(std::uint64_t build, const FrameSnapshot& frame) {
   // A new scene or a reset: the old curves belong to another run.
-  if (build_ != build || (!t_.empty() && frame.t < t_.back()) ||
-      di_.size() != frame.cells.size())
+  if (build_ != build || (!t_.empty() && frame.t < t_.back()) || di_.size() != frame.cells.size())
     clear();
   build_ = build;
   if (di_.empty()) {

@@ -42,7 +42,7 @@ class CellHistory {
   void clear();
 
   std::size_t cells() const { return di_.size(); }
-  const std::vector<double>& t() const { return t_; }         // [s]
+  const std::vector<double>& t() const { return t_; }                          // [s]
   const std::vector<double>& di(std::size_t cell) const { return di_[cell]; }  // [-]
   const std::vector<double>& u(std::size_t cell) const { return u_[cell]; }    // [m/s]
 

@@ -14,10 +14,10 @@ namespace {
 // Each verb and how many words follow it; -1: one or more.
 const std::map<std::string, int>& verbs() {
   static const std::map<std::string, int> v = {
-      {"run", 0},         {"pause", 0},       {"step", 0},           {"reset", 0},
-      {"wait", 1},        {"wait_time", 1},   {"set", 1},            {"spacing", -1},
-      {"color_by", 1},    {"screenshot", 1},  {"record_start", 1},   {"record_stop", 0},
-      {"save_scene", 1},  {"diagnostics", 1}, {"quit", 0},
+      {"run", 0},        {"pause", 0},       {"step", 0},         {"reset", 0},
+      {"wait", 1},       {"wait_time", 1},   {"set", 1},          {"spacing", -1},
+      {"color_by", 1},   {"screenshot", 1},  {"record_start", 1}, {"record_stop", 0},
+      {"save_scene", 1}, {"diagnostics", 1}, {"quit", 0},
   };
   return v;
 }

@@ -2,6 +2,8 @@
 // sweep, movie, render, plot, gui.
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
+
 #include "app/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -106,6 +108,14 @@ int main(int argc, char** argv) {
   c_gui->add_option("--height", gui.height, "Window height [px] (default 900)")
       ->check(CLI::Range(480, 8192));
 
+  // --gl on the commands that render: the same as RBCFLOW_GL (render/offscreen.hpp), which it sets
+  // before any thread starts.
+  std::string gl;
+  for (CLI::App* c : {c_run, c_render, c_plot, c_gui})
+    c->add_option("--gl", gl, "OpenGL backend: auto (EGL, then GLX on $DISPLAY), egl or glx "
+                              "(default: $RBCFLOW_GL, else auto)")
+        ->check(CLI::IsMember({"auto", "egl", "glx"}));
+
   try {
     cli.parse(argc, argv);
     if (*c_run && run.scene.empty() && run.restart.empty())
@@ -114,6 +124,7 @@ int main(int argc, char** argv) {
     const int code = cli.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
   }
+  if (!gl.empty()) setenv("RBCFLOW_GL", gl.c_str(), 1);
 
   try {
     if (*c_run) return runCommand(run);

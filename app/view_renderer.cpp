@@ -91,8 +91,8 @@ ViewRenderer::ViewRenderer(const SimWorker& worker, ViewStyle style)
       }
 
       // Then the worker's newest snapshot, waiting a little for one we have not drawn.
-      const std::shared_ptr<const Published> pub = worker_.waitUntil(
-          [shown](const Published& p) { return p.sequence > shown; }, kPoll);
+      const std::shared_ptr<const Published> pub =
+          worker_.waitUntil([shown](const Published& p) { return p.sequence > shown; }, kPoll);
       if (pub->sequence == shown && !redraw) continue;
 
       // Draw it with the fixed look of the off-screen frames.
@@ -190,8 +190,8 @@ void ViewRenderer::startRecording(const fs::path& dir) {
   fs::create_directories(dir / "frames", ec);
   std::lock_guard lock(m_);
   if (ec) {
-    record_status_ = "recording not started: cannot create " + (dir / "frames").string() + ": " +
-                     ec.message();
+    record_status_ =
+        "recording not started: cannot create " + (dir / "frames").string() + ": " + ec.message();
     return;
   }
   record_dir_ = dir;

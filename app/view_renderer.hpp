@@ -33,10 +33,10 @@ struct ViewStyle {
 struct ViewImage {
   std::uint64_t sequence = 0;  // the worker's Published it shows
   std::uint64_t build = 0;
-  double t = 0;                // its simulated time [s]
-  int width = 0, height = 0;   // [px]
+  double t = 0;               // its simulated time [s]
+  int width = 0, height = 0;  // [px]
   std::vector<unsigned char> rgb;
-  double render_seconds = 0;   // what drawing it cost [s]
+  double render_seconds = 0;  // what drawing it cost [s]
 };
 
 class ViewRenderer {

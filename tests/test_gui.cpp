@@ -5,7 +5,6 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPNGReader.h>
@@ -24,9 +23,10 @@
 #include "app/view_renderer.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
-#include "solver/scene_parse.hpp"
 #include "solver/scene_params.hpp"
+#include "solver/scene_parse.hpp"
 #include "tests/test_scenes.hpp"
+#include "tests/test_xvfb.hpp"
 
 using namespace rbcflow;
 using namespace rbcflow::app;
@@ -218,10 +218,9 @@ TEST(Worker, SeveralAssignmentsAreOneEdit) {
   EXPECT_FALSE(alone.ok);
   EXPECT_EQ(w.latest()->build, 1u);
 
-  const CommandResult both =
-      w.set(std::vector<std::string>{"cells[0].center=[9e-6, 3.5e-6]",
-                                     "cells[1].center=[1.4e-5, 3.5e-6]"})
-          .get();
+  const CommandResult both = w.set(std::vector<std::string>{"cells[0].center=[9e-6, 3.5e-6]",
+                                                            "cells[1].center=[1.4e-5, 3.5e-6]"})
+                                 .get();
   ASSERT_TRUE(both.ok) << both.errors.at(0).format();
   EXPECT_TRUE(both.rebuilt);
   const auto p = w.waitFor(both.sequence, kTimeout);
@@ -279,7 +278,8 @@ TEST(ViewRenderer, FollowsTheWorkerAndRecordsAMovie) {
     std::this_thread::sleep_for(20ms);
   EXPECT_EQ(view->recordingStatus().rfind("movie written", 0), 0u) << view->recordingStatus();
   int frames = 0;
-  for (const auto& e : fs::directory_iterator(dir / "frames")) frames += e.path().extension() == ".png";
+  for (const auto& e : fs::directory_iterator(dir / "frames"))
+    frames += e.path().extension() == ".png";
   EXPECT_GE(frames, 4);
   EXPECT_GT(fs::file_size(dir / "movie.mp4"), 0u);
 
@@ -296,41 +296,6 @@ TEST(ViewRenderer, FollowsTheWorkerAndRecordsAMovie) {
 #ifdef RBCFLOW_HAVE_GUI
 
 namespace {
-
-// A private X server for one test: Xvfb on a free display number, killed at the end.
-class Xvfb {
- public:
-  Xvfb() {
-    for (int n = 90 + getpid() % 50; n < 200 && display_.empty(); ++n) {
-      if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n)) ||
-          fs::exists("/tmp/.X" + std::to_string(n) + "-lock"))
-        continue;
-      const std::string d = ":" + std::to_string(n);
-      pid_ = fork();
-      if (pid_ == 0) {
-        if (!freopen("/dev/null", "w", stderr)) _exit(126);
-        execlp("Xvfb", "Xvfb", d.c_str(), "-screen", "0", "1600x900x24", "-nolisten", "tcp",
-               static_cast<char*>(nullptr));
-        _exit(127);
-      }
-      // Ready when its socket appears.
-      for (int i = 0; i < 200 && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n)); ++i)
-        std::this_thread::sleep_for(25ms);
-      if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) display_ = d;
-    }
-  }
-  ~Xvfb() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  const std::string& display() const { return display_; }
-
- private:
-  pid_t pid_ = -1;
-  std::string display_;
-};
 
 std::string text(const fs::path& file) {
   std::ifstream f(file);
@@ -392,22 +357,30 @@ TEST(GuiCli, BadScriptOrSceneExitsTwoNamingTheLine) {
 // Checked: the screenshots show the panel and both cells; the solver steps with the new K_b
 // and spacing; the saved scene is one `rbcflow check` accepts, with the edits in it.
 TEST(GuiCli, ScriptAndKeyPressDriveTheWindowEndToEnd) {
-  Xvfb x;
-  ASSERT_FALSE(x.display().empty()) << "Xvfb did not start";
+  test::Xvfb x;
+  ASSERT_FALSE(x.display().empty()) << x.error();
   const fs::path dir = scratch("e2e");
   writeFile(dir / "scene.toml", kTwoSmallCells);
   writeFile(dir / "script.txt",
             "run\n"
             "wait_time 2e-7\n"
-            "screenshot " + (dir / "before.png").string() + "\n"
-            "set cells[1].bending_stiffness=2.5e-8\n"
-            "spacing 4e-6 4e-6\n"
-            "run\n"
-            "wait_time 1e-7\n"
-            "diagnostics " + (dir / "after.json").string() + "\n"
-            "screenshot " + (dir / "after.png").string() + "\n"
-            "save_scene " + (dir / "saved.toml").string() + "\n"
-            "wait 600\n");  // until the key press below has been seen; the test closes it
+            "screenshot " +
+                (dir / "before.png").string() +
+                "\n"
+                "set cells[1].bending_stiffness=2.5e-8\n"
+                "spacing 4e-6 4e-6\n"
+                "run\n"
+                "wait_time 1e-7\n"
+                "diagnostics " +
+                (dir / "after.json").string() +
+                "\n"
+                "screenshot " +
+                (dir / "after.png").string() +
+                "\n"
+                "save_scene " +
+                (dir / "saved.toml").string() +
+                "\n"
+                "wait 600\n");  // until the key press below has been seen; the test closes it
   const std::string env = "DISPLAY=" + x.display() + " ";
   const pid_t gui = fork();
   if (gui == 0) {
@@ -432,7 +405,8 @@ TEST(GuiCli, ScriptAndKeyPressDriveTheWindowEndToEnd) {
   const auto until = std::chrono::steady_clock::now() + 4min;
   while (!fs::exists(dir / "saved.toml") && std::chrono::steady_clock::now() < until) {
     int status = 0;
-    if (waitpid(gui, &status, WNOHANG) == gui) FAIL() << "gui exited early:\n" << text(dir / "gui.log");
+    if (waitpid(gui, &status, WNOHANG) == gui)
+      FAIL() << "gui exited early:\n" << text(dir / "gui.log");
     std::this_thread::sleep_for(100ms);
   }
   ASSERT_TRUE(fs::exists(dir / "saved.toml")) << text(dir / "gui.log");
@@ -444,7 +418,8 @@ TEST(GuiCli, ScriptAndKeyPressDriveTheWindowEndToEnd) {
     std::this_thread::sleep_for(100ms);
   EXPECT_TRUE(fs::exists(keyed)) << text(dir / "gui.log");
   // Ctrl+Q ends the program normally (exit 0, the frame-rate line printed).
-  EXPECT_EQ(sh(env + "xdotool search --sync --name 'rbcflow gui' windowfocus --sync key ctrl+q"), 0);
+  EXPECT_EQ(sh(env + "xdotool search --sync --name 'rbcflow gui' windowfocus --sync key ctrl+q"),
+            0);
   int status = 0;
   waitpid(gui, &status, 0);
   reaper.pid = -1;
@@ -480,7 +455,8 @@ TEST(GuiCli, ScriptAndKeyPressDriveTheWindowEndToEnd) {
   EXPECT_DOUBLE_EQ(j["spacings"][1].get<double>(), 4e-6);
   // At t ~ 0.1 us after the rebuild the cells have moved by ~1 nm (u ~ 1e-2 m/s): the centroid
   // distance is the new spacing to 0.05 um.
-  const double d = j["cells"][1]["centroid"][0].get<double>() - j["cells"][0]["centroid"][0].get<double>();
+  const double d =
+      j["cells"][1]["centroid"][0].get<double>() - j["cells"][0]["centroid"][0].get<double>();
   EXPECT_NEAR(d, 4e-6, 5e-8);
   EXPECT_GT(j["t"].get<double>(), 0.0);
 

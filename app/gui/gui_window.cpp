@@ -28,7 +28,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr float kPanelWidth = 430;        // [px] the control panel on the right
+constexpr float kPanelWidth = 430;         // [px] the control panel on the right
 constexpr double kFramePeriod = 1.0 / 60;  // [s] the window's frame cap when vsync does not bind
 constexpr double kWaitTimeLimit = 600;     // [s] wall time a script's wait_time may take
 
@@ -119,16 +119,22 @@ class ScriptRunner {
   void run(const ScriptAction& a) {
     failures_ = panel_.failures();
     const std::string& v = a.verb;
-    if (v == "run") panel_.run();
-    else if (v == "pause") panel_.pause();
-    else if (v == "step") panel_.step();
-    else if (v == "reset") panel_.reset();
-    else if (v == "wait") wait_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>(a.numbers[0]));
+    if (v == "run")
+      panel_.run();
+    else if (v == "pause")
+      panel_.pause();
+    else if (v == "step")
+      panel_.step();
+    else if (v == "reset")
+      panel_.reset();
+    else if (v == "wait")
+      wait_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(a.numbers[0]));
     else if (v == "wait_time") {
       wait_time_ = a.numbers[0];
       wait_start_ = Clock::now();
-    } else if (v == "set") panel_.set(a.args[0]);
+    } else if (v == "set")
+      panel_.set(a.args[0]);
     else if (v == "spacing") {
       const std::size_t n = panel_.published()->scene->cells.size();
       if (a.numbers.size() != n)
@@ -136,17 +142,22 @@ class ScriptRunner {
              std::to_string(a.numbers.size()));
       else
         panel_.setSpacings(a.numbers);
-    } else if (v == "color_by") panel_.colorBy(a.args[0]);
+    } else if (v == "color_by")
+      panel_.colorBy(a.args[0]);
     else if (v == "screenshot") {
       screenshot_ = a.args[0];
       screenshot_seq_ = panel_.published()->sequence;
-    } else if (v == "record_start") panel_.startRecording(a.args[0]);
+    } else if (v == "record_start")
+      panel_.startRecording(a.args[0]);
     else if (v == "record_stop") {
       panel_.stopRecording();
       encoding_ = true;
-    } else if (v == "save_scene") panel_.saveScene(a.args[0]);
-    else if (v == "diagnostics") panel_.writeDiagnostics(a.args[0]);
-    else if (v == "quit") quit_ = true;
+    } else if (v == "save_scene")
+      panel_.saveScene(a.args[0]);
+    else if (v == "diagnostics")
+      panel_.writeDiagnostics(a.args[0]);
+    else if (v == "quit")
+      quit_ = true;
   }
 
   const GuiSession& s_;
@@ -177,12 +188,16 @@ void onKey(GLFWwindow*, int key, int, int action, int mods) {
 bool shortcuts(Panel& panel) {
   bool go_on = true;
   for (const int key : std::exchange(g_keys, {})) {
-    if (key == -1) go_on = false;
+    if (key == -1)
+      go_on = false;
     else if (key == GLFW_KEY_SPACE)
       panel.published()->state == WorkerState::Running ? panel.pause() : panel.run();
-    else if (key == GLFW_KEY_N) panel.step();
-    else if (key == GLFW_KEY_R) panel.reset();
-    else if (key == GLFW_KEY_F12) panel.requestScreenshot();
+    else if (key == GLFW_KEY_N)
+      panel.step();
+    else if (key == GLFW_KEY_R)
+      panel.reset();
+    else if (key == GLFW_KEY_F12)
+      panel.requestScreenshot();
   }
   return go_on;
 }
@@ -231,8 +246,8 @@ int session(const GuiSession& s, GLFWwindow* window) {
     if (auto img = view->latest(); img && img != shown) {
       glBindTexture(GL_TEXTURE_2D, texture);
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, img->width, img->height, 0, GL_RGB,
-                   GL_UNSIGNED_BYTE, img->rgb.data());
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, img->width, img->height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+                   img->rgb.data());
       shown = img;
       render_seconds += img->render_seconds;
       tex_w = img->width;
@@ -260,9 +275,8 @@ int session(const GuiSession& s, GLFWwindow* window) {
     // No background of its own: the clear colour is it, and llvmpipe, whose time per frame
     // grows with the pixels it fills, shades each pixel once less.
     ImGui::Begin("view", nullptr,
-                 ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove |
-                     ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoBringToFrontOnFocus |
-                     ImGuiWindowFlags_NoBackground);
+                 ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                     ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoBackground);
     const float avail = ImGui::GetContentRegionAvail().x;
     if (tex_w > 0) {
       const float h = avail * float(tex_h) / float(tex_w);
@@ -304,7 +318,9 @@ int session(const GuiSession& s, GLFWwindow* window) {
   const double wall = secondsSince(start);
   const Published& last = *worker.latest();
   // What the session cost, for the README's frame-rate figures.
-  const auto per = [](double total, std::uint64_t n) { return 1e3 * total / std::max<double>(n, 1); };
+  const auto per = [](double total, std::uint64_t n) {
+    return 1e3 * total / std::max<double>(n, 1);
+  };
   std::fprintf(stderr,
                "rbcflow gui: %llu window frames in %.1f s (%.1f frames/s, %.1f ms of work each), "
                "%llu view updates (%.1f/s, %.0f ms each to draw), t = %.3g s, step %llu\n",

@@ -1,12 +1,12 @@
 #include "app/gui/panel.hpp"
 
 #include <imgui.h>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "render/frame_renderer.hpp"
 #include "solver/derived.hpp"
@@ -76,7 +76,8 @@ void plotCells(const char* title, const char* unit, const CellHistory& h,
     for (std::size_t i = 0; i < v.size(); ++i) pts.push_back(at(h.t()[i], v[i]));
     dl->AddPolyline(pts.data(), int(pts.size()), cellColor(k), 0, 2.0f);
   }
-  std::snprintf(label, sizeof label, "%.4g .. %.4g   t %.1f .. %.1f us", lo, hi, t0 * 1e6, t1 * 1e6);
+  std::snprintf(label, sizeof label, "%.4g .. %.4g   t %.1f .. %.1f us", lo, hi, t0 * 1e6,
+                t1 * 1e6);
   dl->AddText(ImVec2(p0.x + 6, p1.y - pad + 2), IM_COL32(90, 90, 90, 255), label);
 }
 
@@ -113,17 +114,27 @@ void Panel::fail(const std::string& why) {
   message_ = why;
 }
 
-void Panel::note(const std::string& what) { message_ = what; }
+void Panel::note(const std::string& what) {
+  message_ = what;
+}
 
 bool Panel::pendingFor(const std::string& what) const {
   return std::any_of(pending_.begin(), pending_.end(),
                      [&](const Pending& p) { return p.what == what; });
 }
 
-void Panel::run() { post(worker_.run(), "run"); }
-void Panel::pause() { post(worker_.pause(), "pause"); }
-void Panel::step() { post(worker_.step(), "step"); }
-void Panel::reset() { post(worker_.reset(), "reset"); }
+void Panel::run() {
+  post(worker_.run(), "run");
+}
+void Panel::pause() {
+  post(worker_.pause(), "pause");
+}
+void Panel::step() {
+  post(worker_.step(), "step");
+}
+void Panel::reset() {
+  post(worker_.reset(), "reset");
+}
 
 void Panel::set(const std::string& assignment) {
   post(worker_.set(assignment), assignment.substr(0, assignment.find('=')));
@@ -156,7 +167,9 @@ void Panel::requestScreenshot(fs::path png) {
   screenshot_ = png.empty() ? numbered(out_, "screenshot", ".png", screenshots_) : png;
 }
 
-fs::path Panel::takeScreenshotRequest() { return std::exchange(screenshot_, {}); }
+fs::path Panel::takeScreenshotRequest() {
+  return std::exchange(screenshot_, {});
+}
 
 void Panel::screenshotDone(const fs::path& png, const std::string& error) {
   if (error.empty())
@@ -278,13 +291,15 @@ void Panel::drawStatus() {
               static_cast<unsigned long long>(p.frame.step));
   ImGui::Text("%.0f steps/s   dt = %.3g s (%s limit)", p.steps_per_second, p.dt,
               dtLimitName(p.dt_limit));
-  ImGui::Text("max density dev %.2f %%   leaks %zu   %.0f frames/s", 100 * p.frame.global.max_density_deviation,
-              p.frame.global.leaks, ImGui::GetIO().Framerate);
+  ImGui::Text("max density dev %.2f %%   leaks %zu   %.0f frames/s",
+              100 * p.frame.global.max_density_deviation, p.frame.global.leaks,
+              ImGui::GetIO().Framerate);
   if (p.failure) {
     ImGui::PushStyleColor(ImGuiCol_Text, IM_COL32(190, 20, 20, 255));
-    ImGui::TextWrapped("Diverged: %s. The last good state is kept; Reset or change a parameter "
-                       "to continue.",
-                       p.failure->message().c_str());
+    ImGui::TextWrapped(
+        "Diverged: %s. The last good state is kept; Reset or change a parameter "
+        "to continue.",
+        p.failure->message().c_str());
     ImGui::PopStyleColor();
   }
   if (!p.event.empty()) ImGui::TextWrapped("%s", p.event.c_str());
@@ -303,10 +318,10 @@ void Panel::drawCells() {
     ImGui::GetWindowDrawList()->AddRectFilled(c, ImVec2(c.x + s, c.y + s), cellColor(k));
     ImGui::Dummy(ImVec2(s, s));
     ImGui::SameLine();
-    const char* role = scene.cells.size() < 2       ? ""
-                       : k == 0                     ? " (trailing)"
+    const char* role = scene.cells.size() < 2        ? ""
+                       : k == 0                      ? " (trailing)"
                        : k + 1 == scene.cells.size() ? " (leading)"
-                                                    : "";
+                                                     : "";
     ImGui::Text("cell %zu%s   DI %.3f   u %.4f m/s", k, role, pub_->frame.cells[k].di,
                 pub_->frame.cells[k].velocity.x());
     // K_b in units of the healthy value: ImGui's log slider treats values below its format's
@@ -369,7 +384,8 @@ void Panel::drawOutput() {
   }
   ImGui::SameLine();
   if (ImGui::Button("Save scene")) saveScene();
-  if (const std::string s = view_.recordingStatus(); !s.empty()) ImGui::TextWrapped("%s", s.c_str());
+  if (const std::string s = view_.recordingStatus(); !s.empty())
+    ImGui::TextWrapped("%s", s.c_str());
   ImGui::TextDisabled("output folder: %s", out_.c_str());
 }
 

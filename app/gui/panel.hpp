@@ -43,7 +43,7 @@ class Panel {
   void requestScreenshot(std::filesystem::path png = {});  // {}: the next numbered name
   void startRecording(std::filesystem::path dir = {});     // {}: the next numbered folder
   void stopRecording();
-  void saveScene(std::filesystem::path toml = {});        // {}: OUT/<scene name>_edited.toml
+  void saveScene(std::filesystem::path toml = {});  // {}: OUT/<scene name>_edited.toml
   void writeDiagnostics(const std::filesystem::path& json);
 
   // Commands sent and not yet answered by the worker.
