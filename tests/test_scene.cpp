@@ -806,13 +806,19 @@ TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
 
   const ParseResult sh = parseSceneFile(kScenes + "/shear_s06.toml");
   ASSERT_TRUE(sh.ok()) << formatAll(sh.errors);
-  EXPECT_EQ(sh.spec->top.velocity, Vec2(2e-3, 0.0));
-  EXPECT_EQ(sh.spec->bottom.velocity, Vec2(-2e-3, 0.0));
+  EXPECT_EQ(sh.spec->top.velocity, Vec2(0.05, 0.0));
+  EXPECT_EQ(sh.spec->bottom.velocity, Vec2(-0.05, 0.0));
   EXPECT_EQ(sh.spec->left.type, SideType::Periodic);
   EXPECT_EQ(sh.spec->length, 3e-5);
   EXPECT_EQ(sh.spec->height, 1.4e-5);
   EXPECT_LE(2 * kHealthyRadius / sh.spec->height, 0.4 + 1e-12);  // confinement 2 R0 / W
-  EXPECT_EQ(sh.spec->end_time, 0.02);
+  // The issue allows walls faster than the paper's 2e-3 m/s while Re = rho gamma_dot R0^2 / mu
+  // stays below 0.1, and asks for a strain gamma_dot t of 20.
+  const double shear_rate =
+      (sh.spec->top.velocity.x() - sh.spec->bottom.velocity.x()) / sh.spec->height;
+  const double r0 = kHealthyRadius;
+  EXPECT_LT(sh.spec->plasma.density * shear_rate * r0 * r0 / sh.spec->plasma.viscosity, 0.1);
+  EXPECT_NEAR(shear_rate * sh.spec->end_time, 20.0, 1e-9);  // rounding of the decimal inputs
   ASSERT_EQ(sh.spec->cells.size(), 1u);
   EXPECT_EQ(sh.spec->cells[0].center, Vec2(1.5e-5, 7e-6));
   EXPECT_EQ(sh.spec->cells[0].orientation, 0.0);
