@@ -362,7 +362,9 @@ std::vector<ParamInfo> buildTable() {
   t.push_back(Entry("sph.sound_speed_factor", ParamType::Double, "-")
                   .range(atLeast(1))
                   .byDefault("10.0")
-                  .doc("sound speed c0 = sound_speed_factor * expected_speed")
+                  .doc("c0 = sound_speed_factor * sqrt(max(U^2, nu U / L, |f| L, "
+                       "pressure_drop / rho0)), U = expected_speed (Morris et al. 1997, "
+                       "docs/model.md); the density variation is about 1 / sound_speed_factor^2")
                   .field([](auto& s) -> auto& { return s.sound_speed_factor; }));
   t.push_back(Entry("sph.density", ParamType::Choice, "-")
                   .choices(names(kDensityModeNames))
