@@ -765,12 +765,13 @@ TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
     EXPECT_EQ(s.pressure_drop, 512.5) << name;
     EXPECT_EQ(s.band_width, 1e-6) << name;
     EXPECT_EQ(s.expected_speed, 0.05) << name;
-    // The stiffer fluid (c0 = 19.8 m/s) is free: the membrane springs still bind the step, also
-    // at 0.4 m/s, above the 0.11 m/s the runs reach.
-    EXPECT_EQ(s.sound_speed_factor, 28.0) << name;
-    EXPECT_EQ(dtLimits(s, derive(s), 0.4).binding(), DtLimit::Membrane) << name;
+    // The stiffer fluid (c0 = 28.3 m/s) keeps the density deviation below 1 %; its acoustic
+    // limit binds the step from the start (|v|max = 0) and at the 0.11 m/s the runs reach.
+    EXPECT_EQ(s.sound_speed_factor, 40.0) << name;
+    EXPECT_EQ(dtLimits(s, derive(s), 0.0).binding(), DtLimit::Acoustic) << name;
+    EXPECT_EQ(dtLimits(s, derive(s), 0.11).binding(), DtLimit::Acoustic) << name;
     EXPECT_EQ(s.end_time, 4e-4) << name;
-    // Adaptive step (the membrane limit, ~3e-9 s); the paper's fixed 1e-9 s is a --set away.
+    // Adaptive step (the acoustic limit, ~2.1e-9 s); the paper's fixed 1e-9 s is a --set away.
     EXPECT_EQ(s.dt, 0.0) << name;
     EXPECT_EQ(s.output_interval, 1e-5) << name;
     EXPECT_EQ(s.left.type, SideType::Periodic) << name;
