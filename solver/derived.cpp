@@ -100,4 +100,12 @@ Derived derive(const SceneSpec& s) {
   return d;
 }
 
+double wallRise(const SceneSpec& s, double x) {
+  if (s.stenosis_throat <= 0 || s.stenosis_length <= 0) return 0;
+  const double u = x - s.stenosis_center;
+  if (std::abs(u) >= 0.5 * s.stenosis_length) return 0;
+  return 0.25 * (s.height - s.stenosis_throat) *
+         (1 + std::cos(2 * std::numbers::pi * u / s.stenosis_length));
+}
+
 }  // namespace rbcflow

@@ -9,6 +9,11 @@
 
 namespace rbcflow {
 
+// How far the bottom wall surface is raised at x (the top one is lowered by the same): the
+// cosine constriction of model.md §4, (D - d)/4 (1 + cos(2 pi (x - center) / length)) inside
+// |x - center| < length/2, zero elsewhere and in a straight channel. x is not wrapped.
+double wallRise(const SceneSpec& s, double x);
+
 // The stability limits of model.md §2; `binding` names the smallest.
 enum class DtLimit : int { Fixed = 0, Acoustic = 1, Viscous = 2, BodyForce = 3, Membrane = 4 };
 const char* dtLimitName(DtLimit l);

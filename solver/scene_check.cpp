@@ -243,15 +243,13 @@ void checkStenosis(Report& r, const SceneSpec& s) {
                                  "] m; move stenosis.center or shorten stenosis.length");
 }
 
-// Height of the bottom wall surface at x: 0, or the cosine narrowing of scene_spec.hpp; the top
-// wall surface is at height minus this.
+// Height of the bottom wall surface at x (periodic x wrapped): 0, or the cosine narrowing of
+// wallRise(); the top wall surface is at height minus this. Zero for a stenosis that fails its
+// own checks.
 double bottomWallAt(const SceneSpec& s, double x) {
   if (!stenosisValid(s)) return 0.0;
   if (s.left.type == SideType::Periodic) x -= s.length * std::floor(x / s.length);
-  const double u = x - s.stenosis_center;
-  if (std::abs(u) >= 0.5 * s.stenosis_length) return 0.0;
-  const double depth = 0.25 * (s.height - s.stenosis_throat);
-  return depth * (1.0 + std::cos(2.0 * std::numbers::pi * u / s.stenosis_length));
+  return wallRise(s, x);
 }
 
 // Distance from p to the segment [a, b].

@@ -610,16 +610,8 @@ double Simulation::wallDistance(std::size_t i, int side) const {
   return std::max(signedWallDistance(p_.x[i], side), 0.5 * spec_.dx);
 }
 
-// How far the bottom wall surface is raised at x (the top one is lowered by the same): the
-// cosine constriction of model.md §4, (D - d)/4 (1 + cos(2 pi (x - center) / length)) inside
-// |x - center| < length/2, zero elsewhere and in a straight channel.
-double Simulation::wallRise(double x) const {
-  if (spec_.stenosis_throat <= 0) return 0;
-  const double u = x - spec_.stenosis_center;
-  if (std::abs(u) >= 0.5 * spec_.stenosis_length) return 0;
-  return 0.25 * (spec_.height - spec_.stenosis_throat) *
-         (1 + std::cos(2 * std::numbers::pi * u / spec_.stenosis_length));
-}
+// The constriction of the scene's walls at x (derived.hpp).
+double Simulation::wallRise(double x) const { return rbcflow::wallRise(spec_, x); }
 
 // Distance of a point in front of wall `side` from its surface (negative behind it). For a
 // constricted wall the vertical gap is scaled by the cosine of the wall's slope.
