@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <future>
+#include <optional>
 
 #include "app/movie.hpp"
 #include "render/frame_renderer.hpp"
@@ -112,27 +113,22 @@ ViewRenderer::ViewRenderer(const SimWorker& worker, ViewStyle style)
         img->render_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         shown = pub->sequence;
-        bool rec = false;
+        // A recording gets each snapshot once, however often it is redrawn.
+        std::optional<fs::path> frame_png;
         {
           std::lock_guard lock(m_);
           image_ = img;
           error_.clear();
-          rec = recording_ && pub->sequence != recorded;
+          if (recording_ && pub->sequence != recorded) {
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%06d.png", record_frames_++);
+            frame_png = record_dir_ / "frames" / name;
+          }
         }
         ++rendered_;
-        // A recording gets each snapshot once, however often it is redrawn.
-        if (rec) {
+        if (frame_png) {
           recorded = pub->sequence;
-          int n = 0;
-          fs::path dir;
-          {
-            std::lock_guard lock(m_);
-            n = record_frames_++;
-            dir = record_dir_;
-          }
-          char name[32];
-          std::snprintf(name, sizeof name, "frame_%06d.png", n);
-          render::writePngAtomically(image, dir / "frames" / name);
+          render::writePngAtomically(image, *frame_png);
         }
       } catch (const std::exception& e) {
         shown = pub->sequence;  // not retried until something changes

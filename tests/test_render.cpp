@@ -320,13 +320,16 @@ TEST_F(Render, LiveAndSavedFramesGiveIdenticalPngBytes) {
   EXPECT_FALSE(fs::exists(dir / "live.png.part"));
 }
 
-// The writer thread of a run owns its context: made, used and destroyed there.
-TEST_F(Render, AContextOnAWorkerThreadRendersTheSameFrame) {
-  std::optional<std::string> error;
+namespace {
+
+// Render the tiny frame on a thread of its own, with a context made there (as a run's writer
+// thread does); the image, or `error` set.
+vtkSmartPointer<vtkImageData> renderOnAnotherThread(GlChoice choice,
+                                                    std::optional<std::string>& error) {
   vtkSmartPointer<vtkImageData> image;
   std::thread worker([&] {
     try {
-      OffscreenContext own;
+      OffscreenContext own(choice);
       FrameRenderer r(own);
       image = r.render(tinyPolyData(), testStyle());
     } catch (const std::exception& e) {
@@ -334,6 +337,16 @@ TEST_F(Render, AContextOnAWorkerThreadRendersTheSameFrame) {
     }
   });
   worker.join();
+  return image;
+}
+
+}  // namespace
+
+// The writer thread of a run owns its context: made, used and destroyed there.
+TEST_F(Render, AContextOnAWorkerThreadRendersTheSameFrame) {
+  std::optional<std::string> error;
+  const vtkSmartPointer<vtkImageData> image =
+      renderOnAnotherThread(glChoiceFromEnvironment(), error);
   ASSERT_FALSE(error) << *error;
   auto diff = vtkSmartPointer<vtkImageData>::New();
   EXPECT_EQ(blockDifference(image, readPng(kGolden / "tiny_phase.png"), diff), 0.0);
@@ -568,17 +581,7 @@ TEST_F(RenderGlx, PressureColoursMatchTheGolden) {
 // A run's writer thread makes its context there: a second X connection on another thread.
 TEST_F(RenderGlx, AContextOnAWorkerThreadRendersTheSameFrame) {
   std::optional<std::string> error;
-  vtkSmartPointer<vtkImageData> image;
-  std::thread worker([&] {
-    try {
-      OffscreenContext own(GlChoice::Glx);
-      FrameRenderer r(own);
-      image = r.render(tinyPolyData(), testStyle());
-    } catch (const std::exception& e) {
-      error = e.what();
-    }
-  });
-  worker.join();
+  const vtkSmartPointer<vtkImageData> image = renderOnAnotherThread(GlChoice::Glx, error);
   ASSERT_FALSE(error) << *error;
   expectMatches(image, "tiny_phase", "tiny_phase_glx_thread");
 }

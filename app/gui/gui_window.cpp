@@ -19,6 +19,7 @@
 #include "app/gui/panel.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
+#include "solver/scene_params.hpp"
 
 namespace fs = std::filesystem;
 
@@ -77,9 +78,9 @@ class ScriptRunner {
     if (wait_time_ >= 0) {
       if (pub.frame.t < wait_time_) {
         if (secondsSince(wait_start_) > kWaitTimeLimit)
-          fail("simulated time " + std::to_string(wait_time_) + " s not reached within " +
-               std::to_string(int(kWaitTimeLimit)) + " s (t = " + std::to_string(pub.frame.t) +
-               " s, " + workerStateName(pub.state) + ")");
+          fail("simulated time " + formatNumber(wait_time_) + " s not reached within " +
+               formatNumber(kWaitTimeLimit) + " s (t = " + formatNumber(pub.frame.t) + " s, " +
+               workerStateName(pub.state) + ")");
         return;
       }
       wait_time_ = -1;

@@ -146,19 +146,18 @@ void Panel::setSpacings(const std::vector<double>& l) {
   post(worker_.set(std::move(a)), "spacing");
 }
 
-std::string Panel::colorBy(const std::string& field) {
+void Panel::colorBy(const std::string& field) {
   const std::string name = field == "phase" ? "" : field;
   if (!name.empty()) {
     if (std::string why = render::checkColorBy(name); !why.empty()) {
       fail("color_by " + field + ": " + why);
-      return why;
+      return;
     }
   }
   color_by_ = name;
   ViewStyle s = view_.style();
   s.color_by = name;
   view_.setStyle(s);
-  return {};
 }
 
 void Panel::requestScreenshot(fs::path png) {

@@ -39,7 +39,7 @@ class Panel {
   void reset();
   void set(const std::string& assignment);
   void setSpacings(const std::vector<double>& l);  // [m], one per cell
-  std::string colorBy(const std::string& field);   // "" or "phase": phase colours; error or ""
+  void colorBy(const std::string& field);          // "" or "phase": phase colours; a bad name fails
   void requestScreenshot(std::filesystem::path png = {});  // {}: the next numbered name
   void startRecording(std::filesystem::path dir = {});     // {}: the next numbered folder
   void stopRecording();
