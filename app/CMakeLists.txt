@@ -8,6 +8,8 @@ target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::
 add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
   cmd_sweep.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
 target_link_libraries(rbcflow PRIVATE rbcflow_app CLI11::CLI11)
+# rbcflow bench times the shipped capillary scenes.
+target_compile_definitions(rbcflow PRIVATE RBCFLOW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")
 
 # The interactive window: only this library sees GLFW and ImGui.
 if(RBCFLOW_GUI)

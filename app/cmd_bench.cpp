@@ -1,5 +1,7 @@
 // rbcflow bench: fluid particle-steps per second on a periodic Poiseuille channel at the paper's
-// capillary resolution, per thread count, with the time of every stage and the memory use.
+// capillary resolution, per thread count, with the time of every stage and the memory use; the
+// paper's two-cell capillary with the default and the fixed step; and (--convergence) the
+// single-cell capillary's DI and velocity against the particle spacing.
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -12,6 +14,8 @@
 
 #include "app/commands.hpp"
 #include "app/run_output.hpp"
+#include "solver/derived.hpp"
+#include "solver/scene_check.hpp"
 #include "solver/scene_write.hpp"
 #include "solver/simulation.hpp"
 
@@ -107,9 +111,165 @@ double peakMiB() {
   return u.ru_maxrss / 1024.0;
 }
 
+std::string assetScene(const char* name) {
+  return std::string(RBCFLOW_ASSET_DIR) + "/scenes/" + name;
+}
+
+// The paper's two-cell capillary (the shipped default scene, dx = 0.2 um) from rest for `steps`
+// steps, once with the scene's step control and once with the paper's fixed 1e-9 s, projected
+// to the wall time per 0.01 ms and for the paper's 0.4 ms run. From rest the neighbour lists are
+// rebuilt less often than in the developed flow, so the projection is a little optimistic.
+std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
+  std::vector<nlohmann::json> out;
+  for (const char* control : {"default", "fixed_1e-9"}) {
+    std::vector<std::string> sets;
+    if (std::string(control) != "default") sets.push_back("time.dt=1e-9");
+    const auto spec = loadScene(assetScene("capillary_two_cells.toml"), sets);
+    if (!spec) throw std::runtime_error("the shipped capillary_two_cells.toml does not load");
+    Simulation sim(*spec);
+    sim.resetStageTimes();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < steps; ++s)
+      if (!sim.step()) throw std::runtime_error("capillary bench: " + sim.failure()->message());
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double per_10us = wall / sim.time() * 1e-5;
+    nlohmann::json stages = nlohmann::json::object();
+    for (const StageTime& st : sim.stageTimes()) stages[st.name] = st.seconds;
+    out.push_back({{"case", "capillary-two-cells"},
+                   {"threads", threads},
+                   {"dt_control", control},
+                   {"particles", sim.particles().size()},
+                   {"steps", steps},
+                   {"mean_dt_s", sim.time() / steps},
+                   {"dt_limit", dtLimitName(sim.nextDtLimit())},
+                   {"wall_s", wall},
+                   {"wall_s_per_10us", per_10us},
+                   {"projected_s_400us", 40 * per_10us},
+                   {"stages", stages}});
+  }
+  return out;
+}
+
+// One row of the convergence table: the cell's DI and x-velocity at end/2 and at end.
+struct ConvergenceRow {
+  double dx = 0;
+  int nodes = 0;
+  std::size_t particles = 0;
+  std::uint64_t steps = 0;
+  double wall = 0;
+  double di[2] = {0, 0}, u[2] = {0, 0};
+  double max_density_deviation = 0, area_drift = 0;
+  std::size_t leaks = 0;
+  std::string failure;  // empty when the run reached the end
+};
+
+ConvergenceRow convergenceRun(const SceneSpec& spec) {
+  ConvergenceRow r;
+  r.dx = spec.dx;
+  r.nodes = spec.cells.at(0).nodes;
+  Simulation sim(spec);
+  r.particles = sim.particles().size();
+  std::fprintf(stderr, "convergence: dx = %.3g um, %d membrane nodes, %zu particles ...\n",
+               spec.dx * 1e6, r.nodes, r.particles);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 2 && r.failure.empty(); ++k) {
+    if (!sim.advanceTo(spec.end_time * (k + 1) / 2)) {
+      r.failure = sim.failure()->message();
+      break;
+    }
+    const CellDiagnostics c = sim.cellDiagnostics().at(0);
+    r.di[k] = c.di;
+    r.u[k] = c.velocity.x();
+    r.area_drift = std::max(r.area_drift, std::abs(c.area_drift));
+    r.max_density_deviation =
+        std::max(r.max_density_deviation, sim.diagnostics().max_density_deviation);
+    r.leaks = std::max(r.leaks, sim.leaks());
+  }
+  r.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.steps = sim.stepCount();
+  return r;
+}
+
+// rbcflow bench --convergence: the shipped single-cell capillary at each spacing, with the
+// membrane rescaled by atResolution (nodes with dx, moduli fixed). The channel is made 50.4 um
+// long and the inlet band 1.2 um wide, so that both are whole numbers of every default spacing
+// (50 um is not a multiple of 0.3 or 0.15 um); the pressure drop stays 512.5 Pa.
+int convergenceCommand(const BenchOptions& o) {
+  char end[64], interval[64];
+  std::snprintf(end, sizeof end, "time.end=%.17g", o.end);
+  std::snprintf(interval, sizeof interval, "output.interval=%.17g", o.end / 2);
+  const auto base = loadScene(assetScene("capillary_one_cell.toml"),
+                              {"domain.length=5.04e-5", "drive.band_width=1.2e-6", end, interval});
+  if (!base) return kExitBadInput;
+  std::vector<SceneSpec> specs;
+  for (double dx : o.dx) {
+    specs.push_back(atResolution(*base, dx));
+    const auto errors = checkScene(specs.back());
+    for (const auto& e : errors)
+      std::fprintf(stderr, "rbcflow bench --convergence: dx = %g m: %s\n", dx, e.format().c_str());
+    if (!errors.empty()) return kExitBadInput;
+  }
+  omp_set_num_threads(o.threads.back());
+  std::vector<ConvergenceRow> rows;
+  for (const SceneSpec& s : specs) rows.push_back(convergenceRun(s));
+
+  // Differences to the finest run that finished.
+  const ConvergenceRow* finest = nullptr;
+  for (const ConvergenceRow& r : rows)
+    if (r.failure.empty() && (!finest || r.dx < finest->dx)) finest = &r;
+  const double t1 = o.end / 2 * 1e3, t2 = o.end * 1e3;  // [ms]
+  if (!o.json)
+    std::printf("single-cell capillary (L = 50.4 um, D = 9.6 um, dP = 512.5 Pa), %d thread%s; "
+                "differences to dx = %.3g um\n"
+                " dx [um] nodes particles   steps  wall [s]   DI(%.3g ms)   diff  u(%.3g ms) [m/s]"
+                "     diff   DI(%.3g ms)   diff  u(%.3g ms) [m/s]     diff  max drho  leaks\n",
+                o.threads.back(), o.threads.back() == 1 ? "" : "s", finest ? finest->dx * 1e6 : 0,
+                t1, t1, t2, t2);
+  bool failed = false;
+  for (const ConvergenceRow& r : rows) {
+    if (!r.failure.empty()) {
+      failed = true;
+      if (o.json)
+        std::printf("%s\n", nlohmann::json({{"case", "convergence"}, {"dx", r.dx},
+                                            {"failure", r.failure}}).dump().c_str());
+      else
+        std::printf(" %6.3f  failed: %s\n", r.dx * 1e6, r.failure.c_str());
+      continue;
+    }
+    auto diff = [&](const double* v, const double* f, int k) { return finest ? v[k] - f[k] : 0.0; };
+    if (o.json) {
+      std::printf("%s\n", nlohmann::json({{"case", "convergence"},
+                                          {"dx", r.dx},
+                                          {"nodes", r.nodes},
+                                          {"particles", r.particles},
+                                          {"steps", r.steps},
+                                          {"wall_s", r.wall},
+                                          {"t", {o.end / 2, o.end}},
+                                          {"di", {r.di[0], r.di[1]}},
+                                          {"velocity", {r.u[0], r.u[1]}},
+                                          {"di_diff", {diff(r.di, finest->di, 0), diff(r.di, finest->di, 1)}},
+                                          {"velocity_diff", {diff(r.u, finest->u, 0), diff(r.u, finest->u, 1)}},
+                                          {"max_density_deviation", r.max_density_deviation},
+                                          {"area_drift", r.area_drift},
+                                          {"leaks", r.leaks}})
+                              .dump()
+                              .c_str());
+    } else {
+      std::printf(" %6.3f %5d %9zu %7llu %9.1f %12.4f %+7.4f %16.5f %+8.5f %12.4f %+7.4f %16.5f "
+                  "%+8.5f %8.2f%% %6zu\n",
+                  r.dx * 1e6, r.nodes, r.particles, (unsigned long long)r.steps, r.wall, r.di[0],
+                  diff(r.di, finest->di, 0), r.u[0], diff(r.u, finest->u, 0), r.di[1],
+                  diff(r.di, finest->di, 1), r.u[1], diff(r.u, finest->u, 1),
+                  100 * r.max_density_deviation, r.leaks);
+    }
+  }
+  return failed ? kExitNumerical : kExitOk;
+}
+
 }  // namespace
 
 int benchCommand(const BenchOptions& o) {
+  if (o.convergence) return convergenceCommand(o);
   for (int threads : o.threads) {
     omp_set_num_threads(threads);
     Simulation sim(benchScene(256));
@@ -157,6 +317,25 @@ int benchCommand(const BenchOptions& o) {
                     out["writer_cpu_files_s"].get<double>(), 100 * out["overhead"].get<double>(),
                     out["writer_cpu_with_s"].get<double>());
       std::fflush(stdout);
+    }
+
+    if (o.capillary) {
+      for (const nlohmann::json& c : capillaryTiming(threads, o.steps)) {
+        if (o.json) std::printf("%s\n", c.dump().c_str());
+        else
+          std::printf("capillary-two-cells  threads %d  dt %s (mean %.3g s, %s)  %d steps  %.3f s:"
+                      "  %.1f s per 0.01 ms, 0.4 ms in %.0f s (%.1f min)\n",
+                      threads, c["dt_control"].get<std::string>().c_str(),
+                      c["mean_dt_s"].get<double>(), c["dt_limit"].get<std::string>().c_str(),
+                      o.steps, c["wall_s"].get<double>(), c["wall_s_per_10us"].get<double>(),
+                      c["projected_s_400us"].get<double>(),
+                      c["projected_s_400us"].get<double>() / 60);
+        if (!o.json)
+          for (const auto& [name, sec] : c["stages"].items())
+            std::printf("  %-14s %8.4f s  %5.1f %%\n", name.c_str(), sec.get<double>(),
+                        100 * sec.get<double>() / c["wall_s"].get<double>());
+        std::fflush(stdout);
+      }
     }
   }
 

@@ -14,6 +14,7 @@
 #include "app/run_output.hpp"
 #include "render/plots.hpp"
 #include "solver/checkpoint.hpp"
+#include "solver/derived.hpp"
 #include "solver/file_io.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
@@ -134,6 +135,13 @@ int runCommand(const RunOptions& o) {
     spec = loadScene(o.scene, o.overrides);
   }
   if (!spec) return kExitBadInput;
+  // --dx: the same scene at another spacing, its membranes rescaled with it (atResolution).
+  if (o.dx > 0) {
+    spec = atResolution(*spec, o.dx);
+    const auto errors = checkScene(*spec);
+    for (const auto& e : errors) std::fprintf(stderr, "--dx %g: %s\n", o.dx, e.format().c_str());
+    if (!errors.empty()) return kExitBadInput;
+  }
   if (o.frames || o.movie) spec->render_frames = true;
   if (o.movie) spec->render_movie = true;
   if (o.threads > 0) omp_set_num_threads(o.threads);

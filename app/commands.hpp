@@ -30,6 +30,7 @@ struct RunOptions {
   bool movie = false;   // and encode movie.mp4 (render.movie)
   std::vector<std::string> overrides;
   int threads = 0;  // 0: OpenMP default
+  double dx = 0;    // > 0: run at this particle spacing, cells rescaled (atResolution) [m]
 };
 int runCommand(const RunOptions& o);
 
@@ -47,6 +48,11 @@ struct BenchOptions {
   int steps = 1000;
   std::vector<int> threads = {1, 2};
   int output_every = 1000;  // steps between frames in the output-cost case; 0 = skip it
+  bool capillary = true;    // also time the two-cell capillary (default and fixed dt)
+  // --convergence: the single-cell capillary at each spacing instead of the timings.
+  bool convergence = false;
+  std::vector<double> dx = {0.4e-6, 0.3e-6, 0.2e-6, 0.15e-6};  // [m]
+  double end = 2e-4;  // [s]; DI and velocity are reported at end/2 and end
 };
 int benchCommand(const BenchOptions& o);
 

@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
   c_run->add_flag("--movie", run.movie, "Render frames and encode OUT/movie.mp4 (render.movie)");
   c_run->add_option("--out", run.out, "Output folder (default: out/<scene name>)");
   c_run->add_option("--set", run.overrides, "Override a scene key: key.path=value (repeatable)");
+  c_run->add_option("--dx", run.dx,
+                    "Run at this particle spacing [m]: membrane nodes scale with it, their "
+                    "stiffnesses keep the bending and stretching moduli")
+      ->check(CLI::Range(5e-8, 1e-5))
+      ->excludes(run_restart);
   c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")
       ->check(CLI::PositiveNumber);
 
@@ -42,7 +47,9 @@ int main(int argc, char** argv) {
 
   BenchOptions bench;
   auto* c_bench = cli.add_subcommand(
-      "bench", "Time a periodic Poiseuille channel of 12,800 fluid particles on 1 and 2 threads");
+      "bench", "Time a periodic Poiseuille channel of 12,800 fluid particles and the two-cell "
+               "capillary on 1 and 2 threads; or, with --convergence, the error against the "
+               "particle spacing");
   c_bench->add_flag("--json", bench.json, "One JSON object per thread count");
   c_bench->add_option("--steps", bench.steps, "Steps per measurement")->check(CLI::Range(10, 1000000));
   c_bench->add_option("--threads", bench.threads, "Thread counts to measure")
@@ -50,6 +57,17 @@ int main(int argc, char** argv) {
   c_bench->add_option("--output-every", bench.output_every,
                       "Steps between frames when measuring the cost of output (0: skip)")
       ->check(CLI::Range(0, 1000000));
+  c_bench->add_flag("!--no-capillary", bench.capillary, "Skip the two-cell capillary timing");
+  auto* bench_conv = c_bench->add_flag(
+      "--convergence", bench.convergence,
+      "Run the single-cell capillary at each --dx to --end and print DI, velocity, particles, "
+      "steps and wall time per spacing, with the differences to the finest");
+  c_bench->add_option("--dx", bench.dx, "Particle spacings for --convergence [m]")
+      ->check(CLI::Range(5e-8, 1e-6))
+      ->needs(bench_conv);
+  c_bench->add_option("--end", bench.end, "Simulated time for --convergence [s] (default 2e-4)")
+      ->check(CLI::Range(1e-7, 1e-2))
+      ->needs(bench_conv);
 
   auto* c_keys = cli.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 

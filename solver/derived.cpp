@@ -47,7 +47,7 @@ DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
   l.membrane = inf;
   const double m = s.membrane.density * s.dx * s.dx;
   for (const CellSpec& c : s.cells) {
-    const double l0 = 2 * std::numbers::pi * c.radius / kMembraneNodes;
+    const double l0 = 2 * std::numbers::pi * c.radius / c.nodes;
     l.membrane = std::min(l.membrane, 0.5 * std::sqrt(m * l0 * l0 / c.k_l));
   }
   l.acoustic *= s.cfl;
@@ -55,6 +55,18 @@ DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
   l.body_force *= s.cfl;
   l.membrane *= s.cfl;
   return l;
+}
+
+SceneSpec atResolution(SceneSpec s, double dx) {
+  for (CellSpec& c : s.cells) {
+    const int n = int(std::lround(c.nodes * s.dx / dx));
+    const double ratio = double(n) / c.nodes;
+    c.k_b *= ratio;
+    c.k_l /= ratio;
+    c.nodes = n;
+  }
+  s.dx = dx;
+  return s;
 }
 
 Vec2 driveForce(const SceneSpec& s) {

@@ -48,6 +48,14 @@ double soundSpeed(const SceneSpec& s);
 // pressure_drop / (rho0 band_width) in +x inside the inlet band.
 Vec2 driveForce(const SceneSpec& s);
 
+// The scene at particle spacing dx with the same physics: every membrane ring gets
+// round(n dx_old / dx) nodes (springs as long as before relative to dx), and its per-spring
+// stiffnesses are rescaled so that the continuum moduli stay fixed: the bending modulus
+// kappa = K_b l0 / 4 (paper Eq. 2 for small angles) and the line stretching modulus K_l / l0
+// (Eq. 1), i.e. K_b x n_new / n_old and K_l x n_old / n_new. Everything else is unchanged;
+// the domain must still be a whole number of spacings (the scene check says so).
+SceneSpec atResolution(SceneSpec s, double dx);
+
 // Limits for the current largest speed [m/s]; scene values otherwise.
 DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax);
 

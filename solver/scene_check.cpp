@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -318,18 +319,19 @@ struct PlacedCell {
 class RestShapes {
  public:
   const RestShape& of(const CellSpec& c) {
-    const std::pair<double, double> key{c.radius, c.area_ratio};
+    const std::tuple<double, double, int> key{c.radius, c.area_ratio, c.nodes};
     auto it = shapes_.find(key);
     if (it == shapes_.end())
       it = shapes_
                .emplace(key, restShape(c.radius, c.area_ratio,
-                                       MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0}, kMembraneNodes))
+                                       MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0},
+                                       std::size_t(c.nodes)))
                .first;
     return it->second;
   }
 
  private:
-  std::map<std::pair<double, double>, RestShape> shapes_;
+  std::map<std::tuple<double, double, int>, RestShape> shapes_;
 };
 
 PlacedCell place(const CellSpec& c, const RestShape& shape) {
@@ -441,17 +443,19 @@ void checkCellPair(Report& r, const SceneSpec& s, std::size_t i, std::size_t j, 
 void checkCells(Report& r, const SceneSpec& s) {
   if (s.cells.empty()) return;
 
-  // Resolution: dx against the spring length of the smallest cell.
+  // Resolution: dx against the shortest spring of all cells.
+  auto springOf = [](const CellSpec& c) { return 2.0 * std::numbers::pi * c.radius / c.nodes; };
   std::size_t smallest = 0;
   for (std::size_t i = 1; i < s.cells.size(); ++i)
-    if (s.cells[i].radius < s.cells[smallest].radius) smallest = i;
-  const double spring = 2.0 * std::numbers::pi * s.cells[smallest].radius / kMembraneNodes;
+    if (springOf(s.cells[i]) < springOf(s.cells[smallest])) smallest = i;
+  const double spring = springOf(s.cells[smallest]);
   if (s.dx > kMaxDxPerSpring * spring)
     r.add("domain.dx", "dx = " + formatNumber(s.dx) + " m does not resolve the membrane of cells[" +
                            std::to_string(smallest) + "]: its spring length 2 pi r_c / " +
-                           std::to_string(kMembraneNodes) + " is " + approx(spring) +
+                           std::to_string(s.cells[smallest].nodes) + " is " + approx(spring) +
                            " m, and dx may be at most " + approx(kMaxDxPerSpring) +
-                           " times that, " + approx(kMaxDxPerSpring * spring) + " m; reduce dx");
+                           " times that, " + approx(kMaxDxPerSpring * spring) +
+                           " m; reduce dx, or use fewer nodes (cells[].nodes)");
 
   // Each cell on its own: inside the domain, and thin enough for the throat.
   RestShapes shapes;

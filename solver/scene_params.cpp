@@ -319,7 +319,7 @@ std::vector<ParamInfo> buildTable() {
   t.push_back(Entry("cells[].radius", ParamType::Double, "m")
                   .range(above(0))
                   .byDefault("2.8e-06")
-                  .doc("radius r_c of the initial circle of 88 membrane nodes")
+                  .doc("radius r_c of the initial circle of membrane nodes")
                   .slider(1.5e-6, 3.6e-6)  // the paper's r_c from 1.95 to 3.3 um, with margin
                   .rebuild()
                   .element(
@@ -354,6 +354,15 @@ std::vector<ParamInfo> buildTable() {
                   .live()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.k_s; }));
+  t.push_back(Entry("cells[].nodes", ParamType::Int, "-")
+                  .range(closed(16, 2000))
+                  .byDefault("88")
+                  .doc("membrane nodes in the ring (paper: 88). The stiffnesses act per spring "
+                       "and per node, so at n nodes the same continuum moduli need K_b n/88 and "
+                       "K_l 88/n, as rbcflow bench --convergence does")
+                  .rebuild()
+                  .element(
+                      &SceneSpec::cells, [](auto& c) -> auto& { return c.nodes; }));
 
   // [sph]
   t.push_back(Entry("sph.h_factor", ParamType::Double, "-")

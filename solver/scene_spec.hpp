@@ -44,6 +44,7 @@ struct CellSpec {
   double k_l = 5e-8;             // stretching constant K_l (paper Eq. 1) [J/m]
   double k_b = 5e-10;            // bending constant K_b (paper Eq. 2) [J/m]
   double k_s = 1e-5;             // area penalty K_s (paper Eq. 3) [J/m]
+  int nodes = kMembraneNodes;    // membrane nodes in the ring (paper: 88)
 };
 
 // How the plasma is driven (model.md §4).

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <numbers>
 #include <sstream>
 #include <type_traits>
@@ -88,14 +89,15 @@ bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q) {
 // Cells: each rest shape (paper §2.1) rotated to its orientation and placed at its centre; the
 // nodes are the membrane particles, cell after cell.
 void Simulation::seedCells(std::vector<Vec2>& mx, std::vector<std::int32_t>& mcell) {
-  std::map<std::pair<double, double>, RestShape> shapes;  // by (radius, area ratio)
+  std::map<std::tuple<double, double, int>, RestShape> shapes;  // by (radius, area ratio, nodes)
   for (std::size_t c = 0; c < spec_.cells.size(); ++c) {
     const CellSpec& cs = spec_.cells[c];
     Cell cell;
-    cell.params = {cs.k_l, cs.k_b, cs.k_s, 2 * std::numbers::pi * cs.radius / kMembraneNodes,
+    cell.params = {cs.k_l, cs.k_b, cs.k_s, 2 * std::numbers::pi * cs.radius / cs.nodes,
                    cs.area_ratio * std::numbers::pi * cs.radius * cs.radius};
-    auto key = std::pair(cs.radius, cs.area_ratio);
-    if (!shapes.count(key)) shapes[key] = restShape(cs.radius, cs.area_ratio, cell.params);
+    const auto key = std::tuple(cs.radius, cs.area_ratio, cs.nodes);
+    if (!shapes.count(key))
+      shapes[key] = restShape(cs.radius, cs.area_ratio, cell.params, std::size_t(cs.nodes));
     const RestShape& rs = shapes[key];
     const double phi = cs.orientation * std::numbers::pi / 180.0;
     const Eigen::Rotation2D<double> rot(phi);

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(rbcflow_tests
+  test_capillary.cpp
   test_cells.cpp
   test_cli.cpp
   test_eos.cpp

@@ -1,6 +1,13 @@
 // Cells in the fluid: seeding, rest, leaks, per-cell diagnostics (cells issue, acceptance b).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "solver/derived.hpp"
+#include "solver/membrane.hpp"
+#include "solver/scene_check.hpp"
 #include "solver/simulation.hpp"
 
 using namespace rbcflow;
@@ -103,4 +110,78 @@ TEST(Cells, LiveParametersApplyInPlaceAndGeometryIsRefused) {
   }
   EXPECT_EQ(sim.cells()[0].params.k_b, s.cells[0].k_b);
   EXPECT_EQ(sim.spec().cells[0].radius, s.cells[0].radius);
+}
+
+// The leak counter (cells issue, item 4): a cytoplasm particle moved out of its cell, a plasma
+// particle moved in, and a deliberately broken membrane, an arc of nodes pushed through the cell
+// to beyond its far face. Positions only: the counter is geometric.
+TEST(Cells, LeakCounterCatchesABrokenMembraneAndStrayParticles) {
+  Simulation sim(cellAtRest());
+  Particles& p = sim.state();
+  const Vec2 centre(6e-6, 5e-6);
+  ASSERT_EQ(sim.leaks(), 0u);
+
+  // A cytoplasm particle 4 um left of the centre: outside the 2.1 um thick upright cell.
+  std::size_t cyto = p.n_membrane;
+  while (p.kind[cyto] != Kind::Cytoplasm) ++cyto;
+  const Vec2 home = p.x[cyto];
+  p.x[cyto] = centre + Vec2(-4e-6, 0);
+  EXPECT_EQ(sim.leaks(), 1u);
+  // A plasma particle at the centre: inside the cell.
+  std::size_t plasma = p.n_membrane;
+  while (p.kind[plasma] != Kind::Plasma) ++plasma;
+  p.x[plasma] = centre;
+  EXPECT_EQ(sim.leaks(), 2u);
+  p.x[cyto] = home;
+  p.x[plasma] = Vec2(0.1e-6, 0.1e-6);  // back in the plasma, at the box corner
+  ASSERT_EQ(sim.leaks(), 0u);
+
+  // The broken membrane: the right face's nodes within 1 um of the middle (the upright cell's
+  // thin direction is x) moved past the left face, 1.2 um left of the centre. The ring then no
+  // longer encloses the middle of the cell: its cytoplasm, a band 2 um tall and 0.7 to 2.1 um
+  // wide (about 20 to 100 lattice points), is outside the ring and counted.
+  const Cell& cell = sim.cells()[0];
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < cell.count; ++k) {
+    Vec2& x = p.x[cell.first + k];
+    if (x.x() > centre.x() && std::abs(x.y() - centre.y()) < 1e-6) {
+      x.x() = centre.x() - 1.2e-6;
+      ++moved;
+    }
+  }
+  ASSERT_GT(moved, 5u);
+  EXPECT_GT(sim.leaks(), 20u);
+}
+
+// atResolution keeps the physics and changes the discretisation: nodes scale with 1/dx, K_b with
+// the node count and K_l with its inverse (model.md §3), so the rest shape stays the same as the
+// ring is refined: 44 and 88 nodes within 1 % of 176 in length and thickness. Measured: length
+// 0.06 % and 0.005 %, thickness 0.40 % and 0.92 %. The thickness is the extent of the nodes across
+// the rims, sampled at the nodes, so it does not fall monotonically with the node count.
+TEST(Cells, AtResolutionScalesNodesAndStiffnessesAndKeepsTheShape) {
+  const SceneSpec fine = cellAtRest();
+  const SceneSpec coarse = atResolution(fine, 0.4e-6);
+  ASSERT_EQ(coarse.cells.size(), 1u);
+  EXPECT_EQ(coarse.dx, 0.4e-6);
+  EXPECT_EQ(coarse.cells[0].nodes, 44);
+  EXPECT_DOUBLE_EQ(coarse.cells[0].k_b, fine.cells[0].k_b / 2);
+  EXPECT_DOUBLE_EQ(coarse.cells[0].k_l, fine.cells[0].k_l * 2);
+  EXPECT_EQ(coarse.cells[0].k_s, fine.cells[0].k_s);
+  EXPECT_TRUE(checkScene(coarse).empty());
+  auto shape = [](const CellSpec& c) {
+    return restShape(c.radius, c.area_ratio, MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0},
+                     std::size_t(c.nodes));
+  };
+  const RestShape s44 = shape(coarse.cells[0]), s88 = shape(fine.cells[0]),
+                  s176 = shape(atResolution(fine, 0.1e-6).cells[0]);
+  const double dl44 = std::abs(s44.length / s176.length - 1), dl88 = std::abs(s88.length / s176.length - 1);
+  const double dt44 = std::abs(s44.thickness / s176.thickness - 1),
+               dt88 = std::abs(s88.thickness / s176.thickness - 1);
+  std::printf("rest shape vs 176 nodes: length %.4f / %.4f %%, thickness %.4f / %.4f %% (44 / 88)\n",
+              100 * dl44, 100 * dl88, 100 * dt44, 100 * dt88);
+  for (double d : {dl44, dl88, dt44, dt88}) EXPECT_LT(d, 0.01);
+  // The simulation seeds the coarse ring with its own node count.
+  Simulation sim(coarse);
+  EXPECT_EQ(sim.particles().n_membrane, 44u);
+  EXPECT_EQ(sim.leaks(), 0u);
 }

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <H5Cpp.h>
+#include <nlohmann/json.hpp>
 #include <sys/resource.h>
 
 #include <chrono>
@@ -303,4 +304,56 @@ radius = 1.95e-6
                             "time.end=3e-6"}, log)), 0) << text(log);
   EXPECT_TRUE(fs::exists(run_dir / "frames/frame_000006.png"));
   EXPECT_FALSE(fs::exists(run_dir / "frames/frame_000007.png"));
+}
+
+// Cells issue, "speed against error": one row per spacing, each cell rescaled with it, and the
+// differences taken to the finest spacing (zero there). 2 us of the single-cell capillary.
+TEST(Cli, BenchConvergencePrintsOneRowPerSpacingWithDifferencesToTheFinest) {
+  const std::string cmd = kBin + " bench --convergence --dx 4e-7 3e-7 --end 2e-6 --json --threads 1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char line[4096];
+  std::vector<nlohmann::json> rows;
+  while (fgets(line, sizeof line, p)) rows.push_back(nlohmann::json::parse(line));
+  EXPECT_EQ(pclose(p), 0);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["case"], "convergence");
+  EXPECT_EQ(rows[0]["nodes"], 44);  // 88 x 0.2 / 0.4
+  EXPECT_EQ(rows[1]["nodes"], 59);  // 88 x 0.2 / 0.3 = 58.7
+  EXPECT_GT(rows[1]["particles"].get<int>(), rows[0]["particles"].get<int>());
+  for (int k = 0; k < 2; ++k) {
+    // At 1 and 2 us the cell still stands upright: DI near its rest value 0.28.
+    EXPECT_NEAR(rows[0]["di"][k].get<double>(), 0.28, 0.03);
+    EXPECT_EQ(rows[1]["di_diff"][k].get<double>(), 0.0);
+    EXPECT_EQ(rows[1]["velocity_diff"][k].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(rows[0]["di_diff"][k].get<double>(),
+                     rows[0]["di"][k].get<double>() - rows[1]["di"][k].get<double>());
+  }
+  EXPECT_EQ(rows[0]["leaks"], 0);
+}
+
+// A spacing that does not divide the channel is named with the scene check's reason, exit 2.
+TEST(Cli, BenchConvergenceRefusesASpacingThatDoesNotFitTheChannel) {
+  const fs::path log = scratch("bench_bad_dx") / "log";
+  EXPECT_EQ(exitCode(start({"bench", "--convergence", "--dx", "3.5e-7", "--end", "1e-6"}, log)), 2);
+  const std::string err = text(log);
+  EXPECT_NE(err.find("dx = 3.5e-07 m"), std::string::npos) << err;
+  EXPECT_NE(err.find("height / dx = 27.43"), std::string::npos) << err;
+  EXPECT_NE(err.find("not a whole number"), std::string::npos) << err;
+}
+
+// rbcflow run --dx: the scene at another spacing, its membrane rescaled (atResolution), and the
+// resolved scene says so, so that the run can be repeated from it.
+TEST(Cli, RunAtAnotherSpacingRescalesTheCellsInTheResolvedScene) {
+  const fs::path out = scratch("run_dx");
+  ASSERT_EQ(run("run " + kScenes + "capillary_one_cell.toml --dx 4e-7 --set time.end=1e-6 --set output.interval=0 --out " +
+                out.string()),
+            0);
+  const std::string resolved = text(out / "scene.resolved.toml");
+  EXPECT_NE(resolved.find("dx = 4e-07"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("nodes = 44"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("bending_stiffness = 2.5e-10"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("stretching_stiffness = 1e-07"), std::string::npos) << resolved;
+  EXPECT_EQ(run("check " + (out / "scene.resolved.toml").string()), 0);
+  EXPECT_EQ(run("run --restart " + (out / "checkpoint.h5").string() + " --dx 2e-7"), 2);
 }

@@ -1113,7 +1113,7 @@ TEST(SceneCheck, DxThatDoesNotResolveTheMembraneIsRejected) {
   EXPECT_EQ(e.format(),
             "test.toml:4:1: domain.dx: dx = 4e-07 m does not resolve the membrane of cells[0]: "
             "its spring length 2 pi r_c / 88 is 1.999e-07 m, and dx may be at most 1.5 times "
-            "that, 2.999e-07 m; reduce dx");
+            "that, 2.999e-07 m; reduce dx, or use fewer nodes (cells[].nodes)");
 }
 
 TEST(SceneCheck, CellCrossingAWallIsRejected) {
