@@ -150,7 +150,8 @@ std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
   return out;
 }
 
-// One row of the convergence table: the cell's DI and x-velocity at end/2 and at end.
+// One row of the convergence table: the cell's DI and x-velocity at end/2 and at end; the
+// largest density deviation, area drift and leak count of those two moments.
 struct ConvergenceRow {
   double dx = 0;
   int nodes = 0;
@@ -236,7 +237,9 @@ int convergenceCommand(const BenchOptions& o) {
         std::printf(" %6.3f  failed: %s\n", r.dx * 1e6, r.failure.c_str());
       continue;
     }
-    auto diff = [&](const double* v, const double* f, int k) { return finest ? v[k] - f[k] : 0.0; };
+    // r finished, so there is a finest run.
+    const ConvergenceRow& f = *finest;
+    auto diff = [](const double* v, const double* w, int k) { return v[k] - w[k]; };
     if (o.json) {
       std::printf("%s\n", nlohmann::json({{"case", "convergence"},
                                           {"dx", r.dx},
@@ -247,8 +250,8 @@ int convergenceCommand(const BenchOptions& o) {
                                           {"t", {o.end / 2, o.end}},
                                           {"di", {r.di[0], r.di[1]}},
                                           {"velocity", {r.u[0], r.u[1]}},
-                                          {"di_diff", {diff(r.di, finest->di, 0), diff(r.di, finest->di, 1)}},
-                                          {"velocity_diff", {diff(r.u, finest->u, 0), diff(r.u, finest->u, 1)}},
+                                          {"di_diff", {diff(r.di, f.di, 0), diff(r.di, f.di, 1)}},
+                                          {"velocity_diff", {diff(r.u, f.u, 0), diff(r.u, f.u, 1)}},
                                           {"max_density_deviation", r.max_density_deviation},
                                           {"area_drift", r.area_drift},
                                           {"leaks", r.leaks}})
@@ -258,8 +261,8 @@ int convergenceCommand(const BenchOptions& o) {
       std::printf(" %6.3f %5d %9zu %7llu %9.1f %12.4f %+7.4f %16.5f %+8.5f %12.4f %+7.4f %16.5f "
                   "%+8.5f %8.2f%% %6zu\n",
                   r.dx * 1e6, r.nodes, r.particles, (unsigned long long)r.steps, r.wall, r.di[0],
-                  diff(r.di, finest->di, 0), r.u[0], diff(r.u, finest->u, 0), r.di[1],
-                  diff(r.di, finest->di, 1), r.u[1], diff(r.u, finest->u, 1),
+                  diff(r.di, f.di, 0), r.u[0], diff(r.u, f.u, 0), r.di[1],
+                  diff(r.di, f.di, 1), r.u[1], diff(r.u, f.u, 1),
                   100 * r.max_density_deviation, r.leaks);
     }
   }
