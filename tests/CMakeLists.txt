@@ -31,4 +31,7 @@ if(RBCFLOW_GUI)
   target_compile_definitions(rbcflow_tests PRIVATE RBCFLOW_HAVE_GUI)
 endif()
 add_dependencies(rbcflow_tests rbcflow)
-gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60)
+# One OpenMP thread per test: ctest -j2 runs two tests on the two cores, and two 2-thread teams
+# on two cores spin at every barrier (a coarse capillary run took 440 s instead of 45 s).
+# Tests that compare thread counts set them themselves.
+gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
