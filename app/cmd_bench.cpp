@@ -173,7 +173,7 @@ ConvergenceRow convergenceRun(const SceneSpec& spec) {
   std::fprintf(stderr, "convergence: dx = %.3g um, %d membrane nodes, %zu particles ...\n",
                spec.dx * 1e6, r.nodes, r.particles);
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < 2 && r.failure.empty(); ++k) {
+  for (int k = 0; k < 2; ++k) {
     if (!sim.advanceTo(spec.end_time * (k + 1) / 2)) {
       r.failure = sim.failure()->message();
       break;

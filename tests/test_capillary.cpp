@@ -8,11 +8,9 @@
 #include <ostream>
 #include <string>
 
-#include "solver/derived.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_parse.hpp"
 #include "solver/simulation.hpp"
 #include "solver/study.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 
@@ -24,15 +22,10 @@ std::string asset(const std::string& path) {
   return std::string(RBCFLOW_SOURCE_DIR) + "/assets/" + path;
 }
 
-// The shipped scene at a coarse spacing, with extra overrides; checked like a scene file.
+// The shipped scene at a coarse spacing, with extra overrides.
 SceneSpec coarse(const std::string& scene, const std::vector<std::string>& overrides,
                  double dx = kCoarseDx) {
-  const ParseResult r = parseSceneFile(asset(scene), overrides);
-  EXPECT_TRUE(r.errors.empty()) << (r.errors.empty() ? "" : r.errors[0].format());
-  const SceneSpec s = atResolution(*r.spec, dx);
-  const auto errors = checkScene(s);
-  EXPECT_TRUE(errors.empty()) << (errors.empty() ? "" : errors[0].format());
-  return s;
+  return test::shippedAt(scene, overrides, dx);
 }
 
 // The overrides of one variation of a shipped study, so that the tests run the study's cases.

@@ -1,6 +1,14 @@
 // Small scenes shared by several test files.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "solver/derived.hpp"
+#include "solver/scene_check.hpp"
+#include "solver/scene_parse.hpp"
 #include "solver/scene_spec.hpp"
 
 namespace rbcflow::test {
@@ -22,6 +30,18 @@ inline SceneSpec drivenCell() {
   c.center = {5e-6, 3.5e-6};
   c.radius = 1.95e-6;
   s.cells.push_back(c);
+  return s;
+}
+
+// A shipped scene (path under assets/) with overrides, at spacing dx with its cells rescaled
+// (atResolution), checked like a scene file; a parse or check error fails the calling test.
+inline SceneSpec shippedAt(const std::string& scene, const std::vector<std::string>& overrides,
+                           double dx) {
+  const ParseResult r = parseSceneFile(std::string(RBCFLOW_SOURCE_DIR) + "/assets/" + scene, overrides);
+  EXPECT_TRUE(r.errors.empty()) << (r.errors.empty() ? "" : r.errors[0].format());
+  const SceneSpec s = atResolution(*r.spec, dx);
+  const auto errors = checkScene(s);
+  EXPECT_TRUE(errors.empty()) << (errors.empty() ? "" : errors[0].format());
   return s;
 }
 

@@ -7,10 +7,8 @@
 #include <numbers>
 #include <string>
 
-#include "solver/derived.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_parse.hpp"
 #include "solver/simulation.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 
@@ -25,11 +23,9 @@ using namespace rbcflow;
 // that tumbles. The membrane turns clockwise with the flow's vorticity; for an ellipse of this
 // shape's axes the Keller-Skalak rate is 0.28 gamma_dot (measured: 0.17 here, 0.2 at 0.2 um).
 TEST(Shear, CoarseCellInclinesAndTankTreads) {
-  const std::string scene = std::string(RBCFLOW_SOURCE_DIR) + "/assets/scenes/shear_s06.toml";
-  const ParseResult r = parseSceneFile(scene, {"cells[0].stretching_stiffness=5e-9"});
-  ASSERT_TRUE(r.errors.empty());
-  const SceneSpec spec = atResolution(*r.spec, 0.4e-6);
-  ASSERT_TRUE(checkScene(spec).empty());
+  const SceneSpec spec =
+      test::shippedAt("scenes/shear_s06.toml", {"cells[0].stretching_stiffness=5e-9"}, 0.4e-6);
+  ASSERT_FALSE(::testing::Test::HasFailure());
   Simulation sim(spec);
   const double gamma = 0.1 / 14e-6;  // (u_top - u_bottom) / W [1/s]
 
