@@ -48,6 +48,17 @@ struct CubicSpline2D {
     }
     return 0.0;
   }
+
+  // The pressure term's (1/r) dW/dr with the Thomas & Couchman (1992) gradient: below R = 2/3,
+  // where |dW/dr| of the cubic spline peaks and falls to zero at R = 0, it keeps its peak value
+  // (4/3) sigma/h. Close pairs then repel as strongly as any, so particles do not collapse onto
+  // each other (the pairing instability, docs/model.md); lattice neighbours (R >= 1/h_factor > 2/3
+  // for h_factor < 1.5) are unaffected.
+  double pressureGradFactor(double r) const {
+    const double q = r * inv_h;
+    if (q < 2.0 / 3.0) return -(2.0 / 3.0) * sigma * inv_h * inv_h / (q > 1e-12 ? q : 1e-12);
+    return gradFactor(r);
+  }
 };
 
 }  // namespace rbcflow
@@ -56,19 +67,20 @@ namespace rbcflow {
 
 // Branch-free kernel terms for vector loops, with one square root and one division per pair.
 // For a pair at squared distance r2 (q = r/h) and the Morris regulariser eta2 it returns, in units
-// of the kernel normalisation: w = W / sigma, f = h^2/sigma (1/r) dW/dr (so grad W = sigma/h^2 f r),
-// and g = f r2 / (r2 + eta2) (the Morris factor r.grad W / (r^2 + eta^2), same units). All three
-// vanish for q >= 2.
+// of the kernel normalisation: w = W / sigma; f = h^2/sigma (1/r) dW/dr with the Thomas & Couchman
+// gradient of CubicSpline2D::pressureGradFactor (grad W = sigma/h^2 f r), for the pressure term
+// and the shifting gradient; and g = r2 / (r2 + eta2) times the true (1/r) dW/dr (the Morris
+// factor r.grad W / (r^2 + eta^2), same units). All three vanish for q >= 2.
 inline void cubicSplineTerms(double r2, double ih2, double eta2, double& w, double& f, double& g) {
   const double q2 = r2 * ih2;
   const double q = std::sqrt(q2), t = 2.0 - q;
   const double w_in = 2.0 / 3.0 - q2 + 0.5 * q2 * q, w_out = t * t * t * (1.0 / 6.0);
-  // f = F / q with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
+  // dW/dq = F with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
   const double F = q < 1.0 ? q * (-2.0 + 1.5 * q) : (q < 2.0 ? -0.5 * t * t : 0.0);
   const double den = r2 + eta2;
   const double inv = 1.0 / ((q > 1e-12 ? q : 1e-12) * den);
   w = q < 1.0 ? w_in : (q < 2.0 ? w_out : 0.0);
-  f = F * den * inv;
+  f = (q < 2.0 / 3.0 ? -2.0 / 3.0 : F) * den * inv;
   g = F * r2 * inv;
 }
 

@@ -643,13 +643,14 @@ bool Simulation::insideWall(const Vec2& x) const {
 // Momentum (paper Eq. 5, corrected as in model.md §2):
 //   dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
 //             + sum_j m_j (mu_i + mu_j) G_ij kappa_ij / (rho_i rho_j) v_ij + f_i,
-// G_ij = r_ij . grad_i W_ij / (r_ij^2 + eta^2), kappa_ij = (kappa_i + kappa_j)/2.
-// A wall neighbour j takes the velocity extrapolated through the wall surface (Morris et al.
+// G_ij = r_ij . grad_i W_ij / (r_ij^2 + eta^2), kappa_ij = (kappa_i + kappa_j)/2. The pressure
+// term takes the Thomas & Couchman gradient (CubicSpline2D::pressureGradFactor) against the
+// pairing instability; the viscous term the kernel's own. A wall neighbour j takes the velocity extrapolated through the wall surface (Morris et al.
 // 1997): v_j = v_w - (d_j / d_i)(v_i - v_w), which makes the wall no-slip at its surface to
 // second order.
 inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const {
   const std::size_t nf = p_.n_fluid;
-  const double f = kernel_.gradFactor(std::sqrt(r2));
+  const double r = std::sqrt(r2), f = kernel_.pressureGradFactor(r);
   const double rhoi = p_.rho[i], rhoj = p_.rho[j], mj = p_.mass[j];
   const Vec2& vi = v_eval_[i];
   PairAccel out;
@@ -674,7 +675,7 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
     muj = p_.mu[i];
     kappa = p_.kappa[i];
   }
-  const double g = r2 * f / (r2 + eta2_);
+  const double g = r2 * kernel_.gradFactor(r) / (r2 + eta2_);
   out.viscous = (mj * (p_.mu[i] + muj) * g * kappa / (rhoi * rhoj)) * (vi - vj);
   return out;
 }

@@ -51,7 +51,21 @@ TEST(Kernel, BranchFreeTermsMatchKernel) {
     double w, f, g;
     cubicSplineTerms(q * q, 1.0, eta2, w, f, g);
     EXPECT_NEAR(k.sigma * w, k.w(q), 1e-14);
-    EXPECT_NEAR(k.sigma * f, k.gradFactor(q), 1e-13);
+    EXPECT_NEAR(k.sigma * f, k.pressureGradFactor(q), 1e-13);
     EXPECT_NEAR(k.sigma * g, k.gradFactor(q) * q * q / (q * q + eta2), 1e-13);
+  }
+}
+
+// The pressure gradient of Thomas & Couchman: the kernel's own from R = 2/3 on (so every lattice
+// neighbour at h = 1.2 dx, R >= 0.83, sees the unchanged kernel), and below it the peak |dW/dr|,
+// so that the repulsion of a close pair never weakens as the pair closes.
+TEST(Kernel, PressureGradientKeepsItsPeakBelowTwoThirds) {
+  const CubicSpline2D k(1.0);
+  const double peak = -k.dwdr(2.0 / 3.0);  // the largest |dW/dr| of the cubic spline
+  for (double q = 0.01; q < 2.5; q += 0.01) {
+    EXPECT_LE(-k.dwdr(q), peak * (1 + 1e-12)) << "q = " << q;
+    const double dwdr_p = k.pressureGradFactor(q) * q;
+    if (q >= 2.0 / 3.0) EXPECT_NEAR(dwdr_p, k.dwdr(q), 1e-14) << "q = " << q;
+    else EXPECT_NEAR(dwdr_p, -peak, 1e-14) << "q = " << q;
   }
 }
