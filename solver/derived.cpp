@@ -33,8 +33,9 @@ DtLimit DtLimits::binding() const {
 DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
   DtLimits l;
   const double inf = std::numeric_limits<double>::infinity();
-  // Acoustic CFL: a signal must not cross more than a quarter of h per step.
-  l.acoustic = d.c0 > 0 ? 0.25 * d.h / (d.c0 + vmax) : inf;
+  // Acoustic CFL: a signal crosses at most 0.35 h per step (docs/model.md, "Time integration":
+  // measured stable, and identical DI curves to 0.16 ms against the fixed 1e-9 s).
+  l.acoustic = d.c0 > 0 ? 0.35 * d.h / (d.c0 + vmax) : inf;
   // Viscous diffusion limit, the tightest phase.
   l.viscous = inf;
   for (const PhaseSpec* p : presentPhases(s))

@@ -19,7 +19,7 @@ enum class DtLimit : int { Fixed = 0, Acoustic = 1, Viscous = 2, BodyForce = 3, 
 const char* dtLimitName(DtLimit l);
 
 struct DtLimits {
-  double acoustic = 0;    // 0.25 h / (c0 + |v|max) [s]
+  double acoustic = 0;    // 0.35 h / (c0 + |v|max) [s]
   double viscous = 0;     // 0.125 h^2 rho0 / mu, smallest over the phases [s]
   double body_force = 0;  // 0.25 sqrt(h / |f|max) [s]; infinity without a body force
   double membrane = 0;    // 0.5 sqrt(m / k), k = K_l / l0^2, stiffest cell [s]; inf without cells

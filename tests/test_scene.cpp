@@ -766,12 +766,13 @@ TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
     EXPECT_EQ(s.band_width, 1e-6) << name;
     EXPECT_EQ(s.expected_speed, 0.05) << name;
     // The stiffer fluid (c0 = 28.3 m/s) keeps the density deviation below 1 %; its acoustic
-    // limit binds the step from the start (|v|max = 0) and at the 0.11 m/s the runs reach.
+    // limit 0.35 h / (c0 + |v|max) is 2.970e-9 s at rest, just above the springs' 2.963e-9 s, and
+    // binds once the flow exceeds 0.07 m/s (the runs reach 0.11 m/s).
     EXPECT_EQ(s.sound_speed_factor, 40.0) << name;
-    EXPECT_EQ(dtLimits(s, derive(s), 0.0).binding(), DtLimit::Acoustic) << name;
+    EXPECT_EQ(dtLimits(s, derive(s), 0.0).binding(), DtLimit::Membrane) << name;
     EXPECT_EQ(dtLimits(s, derive(s), 0.11).binding(), DtLimit::Acoustic) << name;
     EXPECT_EQ(s.end_time, 4e-4) << name;
-    // Adaptive step (the acoustic limit, ~2.1e-9 s); the paper's fixed 1e-9 s is a --set away.
+    // Adaptive step (~2.96e-9 s); the paper's fixed 1e-9 s is a --set away.
     EXPECT_EQ(s.dt, 0.0) << name;
     EXPECT_EQ(s.output_interval, 1e-5) << name;
     EXPECT_EQ(s.left.type, SideType::Periodic) << name;
@@ -934,7 +935,7 @@ TEST(SceneCheck, PeriodicStripShorterThanTwiceTheReachIsRejected) {
 
 TEST(SceneCheck, DtAboveTheStabilityLimitNamesTheBindingLimit) {
   // Viscous limit 0.125 h^2 rho / mu = 0.125 (3e-5)^2 1025 / 1e-3 = 1.153125e-4 s binds
-  // (acoustic 2.7e-2 s); the message rounds computed values to 4 digits.
+  // (acoustic 3.8e-2 s); the message rounds computed values to 4 digits.
   const ParseResult r = parseSceneString(minimalWith(8, "end = 1.5\ndt = 1e-3"), "test.toml");
   ASSERT_TRUE(r.ok()) << formatAll(r.errors);
   const auto errors = checkScene(*r.spec);
