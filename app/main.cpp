@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-7, 1e-4));
   c_shape->add_option("--area-ratio", shape.area_ratio, "Target area / circle area s* (default 0.54)")
       ->check(CLI::Range(0.3, 1.0));
+  c_shape->add_option("--nodes", shape.nodes, "Membrane nodes in the ring, as cells[].nodes (default 88)")
+      ->check(CLI::Range(16, 2000));
   c_shape->add_flag("--json", shape.json, "One JSON object, SI units");
 
   SweepOptions sweep;

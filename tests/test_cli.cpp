@@ -159,6 +159,24 @@ TEST(Cli, ValidateJsonPrintsOneObjectPerRow) {
   EXPECT_TRUE(steady);
 }
 
+// rbcflow shape --nodes: the rest shape at another node count, as cells[].nodes seeds it. At 44
+// and 176 nodes the healthy shape's length stays within 1 % of the 88-node 7.62 um (measured:
+// the rest shapes agree to 0.06 % in length, Cells.AtResolutionScalesNodesAndStiffnessesAndKeepsTheShape).
+TEST(Cli, ShapeAtAnotherNodeCountReportsItsNodes) {
+  for (int n : {44, 176}) {
+    const std::string cmd = kBin + " shape --json --nodes " + std::to_string(n);
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    char line[1024];
+    ASSERT_NE(fgets(line, sizeof line, p), nullptr);
+    EXPECT_EQ(pclose(p), 0);
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["nodes"], n);
+    EXPECT_NEAR(j["length"].get<double>(), 7.62e-6, 0.0762e-6) << n;
+  }
+  EXPECT_EQ(run("shape --nodes 8"), 2);  // bad input: below the 16 nodes cells[].nodes allows
+}
+
 // Output issue item 3: a run interrupted by Ctrl-C and continued with --restart ends bitwise
 // where the uninterrupted run ends, with the same diagnostics rows and the same .vtp frames.
 TEST(Cli, RestartAfterCtrlCGivesTheUninterruptedRunBitwise) {
