@@ -51,7 +51,7 @@ struct CubicSpline2D {
 
   // The pressure term's (1/r) dW/dr with the Thomas & Couchman (1992) gradient: below R = 2/3,
   // where |dW/dr| of the cubic spline peaks and falls to zero at R = 0, it keeps its peak value
-  // (4/3) sigma/h. Close pairs then repel as strongly as any, so particles do not collapse onto
+  // (2/3) sigma/h. Close pairs then repel as strongly as any, so particles do not collapse onto
   // each other (the pairing instability, docs/model.md); lattice neighbours (R >= 1/h_factor > 2/3
   // for h_factor < 1.5) are unaffected.
   double pressureGradFactor(double r) const {

@@ -645,9 +645,9 @@ bool Simulation::insideWall(const Vec2& x) const {
 //             + sum_j m_j (mu_i + mu_j) G_ij kappa_ij / (rho_i rho_j) v_ij + f_i,
 // G_ij = r_ij . grad_i W_ij / (r_ij^2 + eta^2), kappa_ij = (kappa_i + kappa_j)/2. The pressure
 // term takes the Thomas & Couchman gradient (CubicSpline2D::pressureGradFactor) against the
-// pairing instability; the viscous term the kernel's own. A wall neighbour j takes the velocity extrapolated through the wall surface (Morris et al.
-// 1997): v_j = v_w - (d_j / d_i)(v_i - v_w), which makes the wall no-slip at its surface to
-// second order.
+// pairing instability; the viscous term the kernel's own. A wall neighbour j takes the velocity
+// extrapolated through the wall surface (Morris et al. 1997): v_j = v_w - (d_j / d_i)(v_i - v_w),
+// which makes the wall no-slip at its surface to second order.
 inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec2& d, double r2) const {
   const std::size_t nf = p_.n_fluid;
   const double r = std::sqrt(r2), f = kernel_.pressureGradFactor(r);
