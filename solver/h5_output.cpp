@@ -194,8 +194,9 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellD
   auto& m = *impl_;
   H5::Exception::dontPrint();  // per thread: appends may come from a writer thread
   try {
-    // The cell groups are created with the first row.
-    if (m.rows == 0 && !cells.empty()) {
+    // The cell groups are created with the first row of a new file (a resumed file that kept no
+    // row has them already).
+    if (m.rows == 0 && m.cells.empty() && !cells.empty()) {
       H5::Group root = m.file.createGroup("/cells");
       for (std::size_t c = 0; c < cells.size(); ++c) {
         H5::Group grp = root.createGroup("cell_" + std::to_string(c));

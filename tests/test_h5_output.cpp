@@ -46,3 +46,50 @@ TEST(H5Output, DiagnosticsAreCompleteOnlyAfterClose) {
                            "flow_rate"})
     EXPECT_TRUE(f.nameExists(std::string("/global/") + name)) << name;
 }
+
+// A restart from a checkpoint older than every row of the folder's file (a second restart from
+// the same checkpoint) keeps no row and starts the series again, cell groups included.
+TEST(H5Output, ResumeBeforeTheFirstRowStartsTheSeriesAgain) {
+  const fs::path dir = fs::temp_directory_path() / "rbcflow_test_h5_resume";
+  fs::create_directories(dir);
+  const fs::path path = dir / "diagnostics.h5";
+  fs::remove(path);
+  const std::string scene = "[scene]\nname = \"x\"\n";
+  auto row = [](std::uint64_t step, double di) {
+    GlobalDiagnostics g;
+    g.step = step;
+    CellDiagnostics c;
+    c.di = di;
+    return std::pair{g, std::vector<CellDiagnostics>{c}};
+  };
+  {
+    DiagnosticsFile f(path.string(), scene);
+    for (std::uint64_t s : {10u, 20u, 30u}) {
+      const auto [g, cells] = row(s, 0.3);
+      f.append(g, cells);
+    }
+    f.close("complete");
+  }
+  {
+    DiagnosticsFile f(path.string(), scene, 5);
+    for (std::uint64_t s : {5u, 15u}) {
+      const auto [g, cells] = row(s, 0.5);
+      ASSERT_NO_THROW(f.append(g, cells));
+    }
+    f.close("complete");
+  }
+  H5::H5File f(path.string(), H5F_ACC_RDONLY);
+  std::vector<std::uint64_t> steps(2);
+  H5::DataSet step = f.openDataSet("/global/step");
+  hsize_t dims[1];
+  step.getSpace().getSimpleExtentDims(dims);
+  ASSERT_EQ(dims[0], 2u);
+  step.read(steps.data(), H5::PredType::NATIVE_UINT64);
+  EXPECT_EQ(steps, (std::vector<std::uint64_t>{5, 15}));
+  H5::DataSet di = f.openDataSet("/cells/cell_0/di");
+  di.getSpace().getSimpleExtentDims(dims);
+  ASSERT_EQ(dims[0], 2u);
+  std::vector<double> dis(2);
+  di.read(dis.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(dis, (std::vector<double>{0.5, 0.5}));
+}
