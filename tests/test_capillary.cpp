@@ -131,8 +131,9 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"rc_leading_3.3um", "size_leading.toml", "", {"domain.length=5.01e-5"}, 0.3e-6},
         HardCase{"rc_leading_1.95um", "size_leading.toml", "", {}},
         // Both cells through the throat by 0.4 ms. The scene's fixed 1e-9 s step (the paper's)
-        // would take 4e5 steps here; the adaptive step (the membrane limit, 8e-9 s at this
-        // spacing) takes 5e4.
+        // would take 4e5 steps here; the adaptive step (the acoustic limit of the scene's
+        // sound-speed factor 28, 7.7e-9 s at this spacing, just below the membrane's 8e-9 s)
+        // takes 5.2e4.
         HardCase{"stenosis_two_cells",
                  "",
                  "scenes/stenosis_two_cells.toml",

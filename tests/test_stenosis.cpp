@@ -14,9 +14,10 @@ namespace {
 
 // The paper's stenosis, shortened: a 20 um periodic channel, 9.6 um wide, narrowing to 5.6 um
 // over 10 um at x = 10 um, driven as the paper drives it by an inlet pressure band. 205 Pa over
-// 20 um is the paper's gradient (615 Pa over 60 um), so the speeds are the paper's, and the sound
-// speed is the paper scene's (c0^2 = 100 * 615 Pa / rho0, c0 = 7.75 m/s: sound_speed_factor
-// 10 sqrt(3) applied to this scene's 205 Pa), so that the fluid is as stiff as there.
+// 20 um is the paper's gradient (615 Pa over 60 um), so the speeds are the paper's. The sound
+// speed is the paper scene's at the default factor 10 (c0^2 = 100 * 615 Pa / rho0, c0 = 7.75 m/s:
+// sound_speed_factor 10 sqrt(3) applied to this scene's 205 Pa); the shipped stenosis scenes take
+// 28 for their cells, and the softer fluid here is the harder test of the shifting.
 SceneSpec stenosedChannel() {
   SceneSpec s;
   s.dx = 0.2e-6;
