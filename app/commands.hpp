@@ -61,7 +61,7 @@ int keysCommand();
 struct ShapeOptions {
   double radius = kHealthyRadius;         // initial circle radius r_c [m]
   double area_ratio = kHealthyAreaRatio;  // s* = target area / circle area [-]
-  int nodes = 88;                         // membrane nodes in the ring (cells[].nodes)
+  int nodes = kMembraneNodes;             // membrane nodes in the ring (cells[].nodes)
   bool json = false;
 };
 int shapeCommand(const ShapeOptions& o);
