@@ -154,9 +154,13 @@ std::size_t NeighborList::memoryBytes() const {
 bool NeighborList::needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const {
   if (x_at_build_.size() != x.size()) return true;
   const double limit2 = 0.25 * skin * skin;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (box.separation(x[i], x_at_build_[i]).squaredNorm() > limit2) return true;
-  return false;
+  // Every step pays for this scan, so it runs on all threads (without the serial early exit).
+  const std::size_t n = x.size();
+  bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved)
+  for (std::size_t i = 0; i < n; ++i)
+    moved = moved || box.separation(x[i], x_at_build_[i]).squaredNorm() > limit2;
+  return moved;
 }
 
 }  // namespace rbcflow

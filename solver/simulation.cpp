@@ -795,11 +795,14 @@ bool Simulation::step(double dt) {
   // Kick: v(n+1) = v(n+1/2) + dt/2 a(n+1).
   {
     StageTimer tm(stages_[kKick]);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < nf; ++i) p_.v[i] += 0.5 * dt * p_.a[i];
-    vmax_ = 0;
-    for (std::size_t i = 0; i < nf; ++i) vmax_ = std::max(vmax_, p_.v[i].squaredNorm());
-    vmax_ = std::sqrt(vmax_);
+    // The largest speed in the same pass; a max reduction is the same for any thread count.
+    double v2max = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2max)
+    for (std::size_t i = 0; i < nf; ++i) {
+      p_.v[i] += 0.5 * dt * p_.a[i];
+      v2max = std::max(v2max, p_.v[i].squaredNorm());
+    }
+    vmax_ = std::sqrt(v2max);
   }
 
   t_ += dt;
