@@ -398,6 +398,14 @@ std::vector<ParamInfo> buildTable() {
                   .doc("particle shifting coefficient A where a stenosis narrows the channel: "
                        "dr = -A h |v|max dt grad C (Sun et al. 2017: A = 4); 0 = off")
                   .field([](auto& s) -> auto& { return s.particle_shifting; }));
+  t.push_back(Entry("sph.transport_velocity", ParamType::Double, "-")
+                  .range(closed(0.0, 1.0))
+                  .byDefault("0.0")
+                  .doc("transport-velocity formulation (Adami et al. 2013) for plasma and "
+                       "cytoplasm: background pressure p_b as a fraction of rho0 c0^2, which "
+                       "keeps the particles ordered without entering the momentum; 0 = off "
+                       "(docs/model.md)")
+                  .field([](auto& s) -> auto& { return s.transport_velocity; }));
   t.push_back(Entry("sph.neighbor_skin", ParamType::Double, "-")
                   .range(closed(0.0, 2.0))
                   .byDefault("0.3")

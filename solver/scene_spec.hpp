@@ -102,6 +102,7 @@ struct SceneSpec {
   DensityMode density_mode = DensityMode::Summation;
   bool viscous_correction = true;   // normalise the Morris sum by its discrete second moment
   double particle_shifting = 4.0;   // shifting coefficient A of docs/model.md; 0 = off [-]
+  double transport_velocity = 0.0;  // background pressure p_b / (rho0 c0^2) of the transport velocity; 0 = off [-]
   double neighbor_skin = 0.3;       // Verlet skin as a fraction of dx [-]
 
   // [time]

@@ -310,8 +310,14 @@ void Simulation::restore(const DynamicState& s) {
   for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c].energy = s.cell_energy[c];
   nl_.build(s.x_at_build, p_.n_fluid, box_, d_.support + skin_);
   // The shifting gradient is a function of the positions alone: recompute it (with the density,
-  // which comes out bitwise as saved) rather than store it.
+  // which comes out bitwise as saved) rather than store it. So is the transport velocity's
+  // background acceleration (of the positions and densities): the force stage recomputes it, and
+  // the saved a(n) is put back.
   densityStage();
+  if (spec_.transport_velocity > 0) {
+    forceStage();
+    p_.a = s.a;
+  }
   failure_.reset();
   saveGood();
 }
@@ -707,54 +713,82 @@ void Simulation::forceStage() {
   const double *mu = p_.mu.data(), *kap = p_.kappa.data();
   const double *PF = pair_f_.data(), *PG = pair_g_.data();
   const MinImage mi(box_);
+  // Transport velocity (Adami et al. 2013, docs/model.md): the background-pressure acceleration
+  //   a_b,i = -(p_b / m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij,  p_b = transport_velocity rho0 c0^2,
+  // with the pressure term's gradient; it moves plasma and cytoplasm in the drift, not their
+  // momentum. Its sums are compiled in only for a scene that uses it (kTransport).
+  const double pb_factor = 7.0 * spec_.transport_velocity;  // rho0 c0^2 = 7 B (Tait, gamma 7)
+  auto blocks = [&](auto transport_tag) {
+    constexpr bool kTransport = decltype(transport_tag)::value;
 #pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < nl_.blocks(); ++b) {
-    // Fluid neighbours, vectorised across the particles of the block, with the kernel factors
-    // of the density stage.
-    alignas(64) double xi[B], yi[B], vxi[B], vyi[B], pri[B], mui[B], ki[B];
-    alignas(64) double apx[B] = {}, apy[B] = {}, avx[B] = {}, avy[B] = {};
-    for (std::size_t l = 0; l < B; ++l) {
-      const std::size_t i = std::min(b * B + l, nf - 1);
-      xi[l] = X[2 * i];
-      yi[l] = X[2 * i + 1];
-      vxi[l] = V[2 * i];
-      vyi[l] = V[2 * i + 1];
-      pri[l] = pr[i];
-      mui[l] = mu[i];
-      ki[l] = kap[i];
-    }
-    const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
-    for (std::size_t r = 0; r < rows; ++r) {
-#pragma omp simd
+    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+      // Fluid neighbours, vectorised across the particles of the block, with the kernel factors
+      // of the density stage. bgx, bgy: the background-pressure sum.
+      alignas(64) double xi[B], yi[B], vxi[B], vyi[B], pri[B], mui[B], ki[B], v2i[B];
+      alignas(64) double apx[B] = {}, apy[B] = {}, avx[B] = {}, avy[B] = {};
+      alignas(64) double bgx[B] = {}, bgy[B] = {};
       for (std::size_t l = 0; l < B; ++l) {
-        const std::size_t k = base + r * B + l;
-        const std::uint32_t j = bp[k];
-        const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-        // Symmetric pressure term.
-        const double cp = mass[j] * (pri[l] + pr[j]) * PF[k];
-        apx[l] -= cp * dx;
-        apy[l] -= cp * dy;
-        // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
-        const double cv = vol[j] * (mui[l] + mu[j]) * 0.5 * (ki[l] + kap[j]) * PG[k];
-        avx[l] += cv * (vxi[l] - V[2 * j]);
-        avy[l] += cv * (vyi[l] - V[2 * j + 1]);
+        const std::size_t i = std::min(b * B + l, nf - 1);
+        xi[l] = X[2 * i];
+        yi[l] = X[2 * i + 1];
+        vxi[l] = V[2 * i];
+        vyi[l] = V[2 * i + 1];
+        pri[l] = pr[i];
+        mui[l] = mu[i];
+        ki[l] = kap[i];
+        v2i[l] = vol[i] * vol[i];
+      }
+      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+      for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+        for (std::size_t l = 0; l < B; ++l) {
+          const std::size_t k = base + r * B + l;
+          const std::uint32_t j = bp[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          // Symmetric pressure term.
+          const double cp = mass[j] * (pri[l] + pr[j]) * PF[k];
+          apx[l] -= cp * dx;
+          apy[l] -= cp * dy;
+          // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
+          const double cv = vol[j] * (mui[l] + mu[j]) * 0.5 * (ki[l] + kap[j]) * PG[k];
+          avx[l] += cv * (vxi[l] - V[2 * j]);
+          avy[l] += cv * (vyi[l] - V[2 * j + 1]);
+          if constexpr (kTransport) {
+            const double cb = (v2i[l] + vol[j] * vol[j]) * PF[k];
+            bgx[l] += cb * dx;
+            bgy[l] += cb * dy;
+          }
+        }
+      }
+      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+        const std::size_t i = b * B + l;
+        Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
+        Vec2 bg = fscale * Vec2(bgx[l], bgy[l]);
+        // Wall neighbours: the mirrored velocity of pairAccel.
+        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+          const std::uint32_t j = nbr[k];
+          const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
+          const double r2 = d.squaredNorm();
+          if (r2 >= s2) continue;
+          const PairAccel pa = pairAccel(i, j, d, r2);
+          acc += pa.pressure + pa.viscous;
+          if constexpr (kTransport)
+            bg += (v2i[l] + vol[j] * vol[j]) * kernel_.pressureGradFactor(std::sqrt(r2)) * d;
+        }
+        if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
+        p_.a[i] = acc;
+        if constexpr (kTransport)
+          transport_a_[i] = i < p_.n_membrane
+                                ? Vec2::Zero()
+                                : Vec2(-(pb_factor * p_.eos_b[i] / p_.mass[i]) * bg);
       }
     }
-    for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
-      const std::size_t i = b * B + l;
-      Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
-      // Wall neighbours: the mirrored velocity of pairAccel.
-      for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-        const std::uint32_t j = nbr[k];
-        const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
-        const double r2 = d.squaredNorm();
-        if (r2 >= s2) continue;
-        const PairAccel pa = pairAccel(i, j, d, r2);
-        acc += pa.pressure + pa.viscous;
-      }
-      if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
-      p_.a[i] = acc;
-    }
+  };
+  if (spec_.transport_velocity > 0) {
+    transport_a_.resize(nf);
+    blocks(std::true_type{});
+  } else {
+    blocks(std::false_type{});
   }
 }
 
@@ -770,12 +804,15 @@ bool Simulation::step(double dt) {
   // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
   // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
   // Plasma and cytoplasm are then shifted by -A h |v|max dt grad C (docs/model.md, particle
-  // shifting); membrane nodes move with their velocity only.
+  // shifting), and with the transport velocity they move with v~ = v(n+1/2) + dt/2 a_b(n)
+  // (Adami et al. 2013; their extra momentum term div(rho v (v~ - v)) is left out, docs/model.md);
+  // membrane nodes move with their velocity only.
   {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
     const std::size_t nm = p_.n_membrane;
     const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
+    const bool transport = spec_.transport_velocity > 0 && transport_a_.size() == nf;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       if (i < nf) {
@@ -783,6 +820,7 @@ bool Simulation::step(double dt) {
         v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
         p_.x[i] += dt * p_.v[i];
         if (i >= nm) p_.x[i] -= shift * grad_c_[i];
+        if (transport) p_.x[i] += (0.5 * dt * dt) * transport_a_[i];
       } else {
         p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
       }

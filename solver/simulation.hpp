@@ -191,6 +191,7 @@ class Simulation {
   std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
+  std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]
   std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]

@@ -17,6 +17,7 @@ add_executable(rbcflow_tests
   test_render.cpp
   test_scene.cpp
   test_stenosis.cpp
+  test_transport.cpp
   test_shear.cpp
   test_simulation.cpp
   test_study.cpp

@@ -1,0 +1,107 @@
+// Transport-velocity formulation (Adami et al. 2013, docs/model.md): the background pressure moves
+// plasma and cytoplasm towards a uniform arrangement without entering their momentum.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "solver/simulation.hpp"
+#include "tests/test_scenes.hpp"
+
+using namespace rbcflow;
+
+namespace {
+
+// A 6 x 4 um channel of plasma at rest between walls at rest, periodic in x, at the paper's
+// spacing, with the sound-speed factor of the shear scenes (100).
+SceneSpec restingChannel(double transport) {
+  SceneSpec s;
+  s.dx = 0.2e-6;
+  s.length = 6e-6;
+  s.height = 4e-6;
+  s.expected_speed = 0.05;
+  s.sound_speed_factor = 100;
+  s.end_time = 1;
+  s.transport_velocity = transport;
+  return s;
+}
+
+// Every fluid particle displaced by up to 0.04 dx in each direction (a fixed seed).
+void disturb(Simulation& sim) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.04, 0.04);
+  Particles& p = sim.state();
+  for (std::size_t i = 0; i < p.n_fluid; ++i) p.x[i] += sim.spec().dx * Vec2(u(rng), u(rng));
+  sim.refresh();
+}
+
+}  // namespace
+
+// On the seeding lattice every particle's kernel support is full and symmetric, so the background
+// sum vanishes: a fluid at rest stays exactly where it is.
+TEST(Transport, FluidAtRestOnTheLatticeDoesNotMove) {
+  Simulation sim(restingChannel(0.05));
+  const std::vector<Vec2> x0 = sim.particles().x;
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(sim.step());
+  double moved = 0;
+  for (std::size_t i = 0; i < sim.particles().n_fluid; ++i)
+    moved = std::max(moved, (sim.particles().x[i] - x0[i]).norm());
+  // Rounding only: the sums over a symmetric support cancel to about 1e-16 of their terms, which
+  // over 200 steps is many orders below the spacing (0.2 um).
+  EXPECT_LT(moved, 1e-9 * sim.spec().dx);
+}
+
+// The background acceleration against paper-independent arithmetic: one particle displaced by
+// 0.1 dx from its lattice site, every other particle at rest on the lattice. Over one step from
+// rest the momentum moves it by dt^2/2 a(0); what the drift adds beyond that must be dt^2/2 a_b
+// with a_b = -(p_b/m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij (Adami et al. 2013), p_b = 0.05 rho0 c0^2,
+// summed here directly over every particle of the scene with the pressure term's gradient; and it
+// must point back towards the site.
+TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
+  Simulation sim(restingChannel(0.05));
+  Particles& p = sim.state();
+  const std::size_t i = p.n_fluid / 2;
+  const Vec2 shift = sim.spec().dx * Vec2(0.1, 0.03);
+  p.x[i] += shift;
+  sim.refresh();
+  const Vec2 x0 = p.x[i], a0 = p.a[i];
+  const double dt = sim.nextDt();
+
+  const CubicSpline2D kernel(sim.derived().h);
+  const double vi = p.mass[i] / p.rho[i];
+  Vec2 sum = Vec2::Zero();
+  for (std::size_t j = 0; j < p.size(); ++j) {
+    if (j == i) continue;
+    const Vec2 d = sim.box().separation(p.x[i], p.x[j]);
+    const double r = d.norm();
+    if (r >= kernel.support) continue;
+    const double vj = p.mass[j] / p.rho[j];
+    sum += (vi * vi + vj * vj) * kernel.pressureGradFactor(r) * d;
+  }
+  const double rho0_c2 = p.rho0[i] * sim.derived().c0 * sim.derived().c0;
+  const Vec2 a_b = -(0.05 * rho0_c2 / p.mass[i]) * sum;
+
+  ASSERT_TRUE(sim.step(dt));
+  const Vec2 extra = sim.particles().x[i] - x0 - 0.5 * dt * dt * a0;
+  const Vec2 expected = 0.5 * dt * dt * a_b;
+  std::printf("displacement by the background pressure %.3e m (expected %.3e m)\n", extra.norm(),
+              expected.norm());
+  // Same terms summed in another order: agreement to rounding, far below 1e-9 of the term.
+  EXPECT_LT((extra - expected).norm(), 1e-9 * expected.norm());
+  EXPECT_LT(a_b.dot(shift), 0.0);  // restoring
+}
+
+// The background acceleration is not part of the saved state; a restored run recomputes it and
+// continues bitwise like the uninterrupted one.
+TEST(Transport, RestoredRunContinuesBitwise) {
+  Simulation a(restingChannel(0.05));
+  disturb(a);
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
+  const DynamicState saved = a.dynamicState();
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
+  Simulation b(restingChannel(0.05));
+  b.restore(saved);
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(b.step());
+  for (std::size_t i = 0; i < a.particles().size(); ++i)
+    ASSERT_EQ(a.particles().x[i], b.particles().x[i]) << "particle " << i;
+}
