@@ -804,15 +804,18 @@ bool Simulation::step(double dt) {
   // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
   // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
   // Plasma and cytoplasm are then shifted by -A h |v|max dt grad C (docs/model.md, particle
-  // shifting), and with the transport velocity they move with v~ = v(n+1/2) + dt/2 a_b(n)
-  // (Adami et al. 2013; their extra momentum term div(rho v (v~ - v)) is left out, docs/model.md);
-  // membrane nodes move with their velocity only.
+  // shifting), and with the transport velocity they move with v~ = v(n+1/2) + dt_ac/2 a_b(n)
+  // (Adami et al. 2013, who step at the acoustic limit; dt_ac, that limit at rest, in place of dt
+  // keeps the ordering per unit time the same whichever limit sets the step; their extra momentum
+  // term div(rho v (v~ - v)) is left out, docs/model.md); membrane nodes move with their velocity
+  // only.
   {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
     const std::size_t nm = p_.n_membrane;
     const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
     const bool transport = spec_.transport_velocity > 0 && transport_a_.size() == nf;
+    const double transport_tau = 0.5 * d_.limits.acoustic;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       if (i < nf) {
@@ -820,7 +823,7 @@ bool Simulation::step(double dt) {
         v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
         p_.x[i] += dt * p_.v[i];
         if (i >= nm) p_.x[i] -= shift * grad_c_[i];
-        if (transport) p_.x[i] += (0.5 * dt * dt) * transport_a_[i];
+        if (transport) p_.x[i] += (dt * transport_tau) * transport_a_[i];
       } else {
         p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
       }

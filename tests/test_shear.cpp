@@ -16,13 +16,14 @@ using namespace rbcflow;
 // K_l x 0.1 keeps the perimeter within 0.3 % (measured, against 0.03 % at Table 1's K_l) and
 // lets the acoustic limit bind instead of the springs: 2.6x fewer steps; the two inclination
 // curves agree within 0.1 degree up to a strain of 4 (measured with rbcflow run --dx 4e-7).
-// Expected: the angle reaches its plateau by a strain of 3 (measured here over strain 3-5: 21.9 deg
-// with the scene's transport velocity, 16.0 deg without; reference 18.4 deg; 18.7 deg over strain
+// Expected: the angle reaches its plateau by a strain of 3 (measured here over strain 3-5: 21.2 deg
+// with the scene's transport velocity, 16.0 deg without; reference 18.4 deg; 18.5 deg over strain
 // 20-80 at 0.333 um). The band 13-25 deg is wide because at this spacing the cell is 6 particles
-// thick and its angle wanders by +-3 deg later in the run, and because here the acoustic limit sets
-// the step, so the transport velocity (v~ = v + dt/2 a_b) acts at its full strength; it still fails
-// a cell that does not incline (0 deg) or that tumbles. The membrane turns clockwise with the
-// flow's vorticity; for an ellipse of this shape's axes the Keller-Skalak rate is 0.28 gamma_dot
+// thick and its angle wanders by +-3 deg later in the run, and the transport velocity's effect on
+// the angle is larger here (+5.2 deg over strain 3-5, against +1.6 deg over strain 20-80 at
+// 0.333 um); it still fails a cell
+// that does not incline (0 deg) or that tumbles. The membrane turns clockwise with the flow's
+// vorticity; for an ellipse of this shape's axes the Keller-Skalak rate is 0.28 gamma_dot
 // (measured, the mean over all nodes: 0.28 here, 0.21 without the transport velocity).
 TEST(Shear, CoarseCellInclinesAndTankTreads) {
   const SceneSpec spec =

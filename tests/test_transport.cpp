@@ -40,7 +40,7 @@ void disturb(Simulation& sim) {
 // On the seeding lattice every particle's kernel support is full and symmetric, so the background
 // sum vanishes: a fluid at rest stays exactly where it is.
 TEST(Transport, FluidAtRestOnTheLatticeDoesNotMove) {
-  Simulation sim(restingChannel(0.05));
+  Simulation sim(restingChannel(0.04));
   const std::vector<Vec2> x0 = sim.particles().x;
   for (int k = 0; k < 200; ++k) ASSERT_TRUE(sim.step());
   double moved = 0;
@@ -53,19 +53,20 @@ TEST(Transport, FluidAtRestOnTheLatticeDoesNotMove) {
 
 // The background acceleration against paper-independent arithmetic: one particle displaced by
 // 0.1 dx from its lattice site, every other particle at rest on the lattice. Over one step from
-// rest the momentum moves it by dt^2/2 a(0); what the drift adds beyond that must be dt^2/2 a_b
-// with a_b = -(p_b/m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij (Adami et al. 2013), p_b = 0.05 rho0 c0^2,
+// rest the momentum moves it by dt^2/2 a(0); what the drift adds beyond that must be dt dt_ac/2 a_b
+// (dt_ac: the acoustic limit at rest) with a_b = -(p_b/m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij
+// (Adami et al. 2013), p_b = 0.04 rho0 c0^2,
 // summed here directly over every particle of the scene with the pressure term's gradient; and it
 // must point back towards the site.
 TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
-  Simulation sim(restingChannel(0.05));
+  Simulation sim(restingChannel(0.04));
   Particles& p = sim.state();
   const std::size_t i = p.n_fluid / 2;
   const Vec2 shift = sim.spec().dx * Vec2(0.1, 0.03);
   p.x[i] += shift;
   sim.refresh();
   const Vec2 x0 = p.x[i], a0 = p.a[i];
-  const double dt = sim.nextDt();
+  const double dt = sim.nextDt(), tau = 0.5 * sim.derived().limits.acoustic;
 
   const CubicSpline2D kernel(sim.derived().h);
   const double vi = p.mass[i] / p.rho[i];
@@ -79,11 +80,11 @@ TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
     sum += (vi * vi + vj * vj) * kernel.pressureGradFactor(r) * d;
   }
   const double rho0_c2 = p.rho0[i] * sim.derived().c0 * sim.derived().c0;
-  const Vec2 a_b = -(0.05 * rho0_c2 / p.mass[i]) * sum;
+  const Vec2 a_b = -(0.04 * rho0_c2 / p.mass[i]) * sum;
 
   ASSERT_TRUE(sim.step(dt));
   const Vec2 extra = sim.particles().x[i] - x0 - 0.5 * dt * dt * a0;
-  const Vec2 expected = 0.5 * dt * dt * a_b;
+  const Vec2 expected = dt * tau * a_b;
   std::printf("displacement by the background pressure %.3e m (expected %.3e m)\n", extra.norm(),
               expected.norm());
   // Same terms summed in another order: agreement to rounding, far below 1e-9 of the term.
@@ -94,12 +95,12 @@ TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
 // The background acceleration is not part of the saved state; a restored run recomputes it and
 // continues bitwise like the uninterrupted one.
 TEST(Transport, RestoredRunContinuesBitwise) {
-  Simulation a(restingChannel(0.05));
+  Simulation a(restingChannel(0.04));
   disturb(a);
   for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
   const DynamicState saved = a.dynamicState();
   for (int k = 0; k < 40; ++k) ASSERT_TRUE(a.step());
-  Simulation b(restingChannel(0.05));
+  Simulation b(restingChannel(0.04));
   b.restore(saved);
   for (int k = 0; k < 40; ++k) ASSERT_TRUE(b.step());
   for (std::size_t i = 0; i < a.particles().size(); ++i)
