@@ -66,22 +66,27 @@ struct CubicSpline2D {
 namespace rbcflow {
 
 // Branch-free kernel terms for vector loops, with one square root and one division per pair.
-// For a pair at squared distance r2 (q = r/h) and the Morris regulariser eta2 it returns, in units
-// of the kernel normalisation: w = W / sigma; f = h^2/sigma (1/r) dW/dr with the Thomas & Couchman
+// For a pair at q^2 = r^2/h^2 and the Morris regulariser e2 = eta^2/h^2 it returns, in units of
+// the kernel normalisation: w = W / sigma; f = h^2/sigma (1/r) dW/dr with the Thomas & Couchman
 // gradient of CubicSpline2D::pressureGradFactor (grad W = sigma/h^2 f r), for the pressure term
-// and the shifting gradient; and g = r2 / (r2 + eta2) times the true (1/r) dW/dr (the Morris
-// factor r.grad W / (r^2 + eta^2), same units). All three vanish for q >= 2.
-inline void cubicSplineTerms(double r2, double ih2, double eta2, double& w, double& f, double& g) {
-  const double q2 = r2 * ih2;
-  const double q = std::sqrt(q2), t = 2.0 - q;
-  const double w_in = 2.0 / 3.0 - q2 + 0.5 * q2 * q, w_out = t * t * t * (1.0 / 6.0);
+// and the shifting gradient; and g = q^2 / (q^2 + e2) times the true (1/r) dW/dr (the Morris
+// factor r.grad W / (r^2 + eta^2), same units). All three vanish for q >= 2. T = float gives
+// 8 lanes per 256-bit vector and a faster root and division; its rounding (6e-8 relative) is
+// far below the weak compressibility's own pressure noise (docs/model.md, "Kernel terms in
+// single precision").
+template <class T>
+inline void cubicSplineTerms(T q2, T e2, T& w, T& f, T& g) {
+  const T q = std::sqrt(q2), t = T(2) - q;
+  const T w_in = T(2) / T(3) - q2 + T(0.5) * q2 * q, w_out = t * t * t * (T(1) / T(6));
   // dW/dq = F with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
-  const double F = q < 1.0 ? q * (-2.0 + 1.5 * q) : (q < 2.0 ? -0.5 * t * t : 0.0);
-  const double den = r2 + eta2;
-  const double inv = 1.0 / ((q > 1e-12 ? q : 1e-12) * den);
-  w = q < 1.0 ? w_in : (q < 2.0 ? w_out : 0.0);
-  f = (q < 2.0 / 3.0 ? -2.0 / 3.0 : F) * den * inv;
-  g = F * r2 * inv;
+  const T F = q < T(1) ? q * (T(-2) + T(1.5) * q) : (q < T(2) ? T(-0.5) * t * t : T(0));
+  const T den = q2 + e2;
+  const T inv = T(1) / ((q > T(1e-12) ? q : T(1e-12)) * den);
+  // Two selects in sequence: GCC vectorises the float form of this, not of a nested select.
+  const T w_outer = q < T(2) ? w_out : T(0);
+  w = q < T(1) ? w_in : w_outer;
+  f = (q < T(2) / T(3) ? T(-2) / T(3) : F) * den * inv;
+  g = F * q2 * inv;
 }
 
 }  // namespace rbcflow

@@ -223,21 +223,28 @@ void Simulation::seed() {
 
 // Masses from the initial number density, m_i = rho0_i / sum_j W_ij, so that every particle starts
 // at exactly its rest density and zero pressure, also next to membranes where the lattice is cut.
-// Wall particles take the perfect-lattice value.
+// Wall particles take the perfect-lattice value. The fluid sums take the density stage's kernel
+// terms in its order, so that its single-precision rounding cancels at t = 0.
 void Simulation::normaliseMasses() {
   const double dx = spec_.dx;
   double sigma = 0;
   const int reach = static_cast<int>(std::ceil(d_.support / dx)) + 1;
   for (int a = -reach; a <= reach; ++a)
     for (int b = -reach; b <= reach; ++b) sigma += kernel_.w(dx * std::hypot(a, b));
-  const double s2 = d_.support * d_.support;
+  const double ih2 = kernel_.inv_h * kernel_.inv_h;
+  const float e2 = static_cast<float>(eta2_ * ih2);
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    double sum = i < p_.n_fluid ? kernel_.w(0.0) : sigma;
-    if (i < p_.n_fluid)
+    double sum = sigma;
+    if (i < p_.n_fluid) {
+      double sum_w = 2.0 / 3.0;  // w(0): i itself
       for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
         const double r2 = box_.separation(p_.x[i], p_.x[nl_.nbr()[k]]).squaredNorm();
-        if (r2 < s2) sum += kernel_.w(std::sqrt(r2));
+        float w, f, g;
+        cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
+        sum_w += w;
       }
+      sum = kernel_.sigma * sum_w;
+    }
     p_.mass[i] = p_.rho0[i] / sum;
   }
 }
@@ -486,18 +493,19 @@ void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
   const std::size_t nf = p_.n_fluid;
   const double ih2 = kernel_.inv_h * kernel_.inv_h;
-  const double eta2 = eta2_;
+  const float e2 = static_cast<float>(eta2_ * ih2);
   const bool correct = spec_.viscous_correction;
   const std::uint32_t* nbr = nl_.nbr().data();
   const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
-  // The kernel factors of every fluid pair are kept for the force stage (same positions).
+  // The kernel factors of every fluid pair are kept for the force stage (same positions), in
+  // single precision like the kernel terms themselves (cubicSplineTerms).
   if (pair_f_.size() != nl_.blockPairs().size()) {
-    pair_f_ = std::vector<double>(nl_.blockPairs().size());  // exact size, see NeighborList
-    pair_g_ = std::vector<double>(nl_.blockPairs().size());
+    pair_f_ = std::vector<float>(nl_.blockPairs().size());  // exact size, see NeighborList
+    pair_g_ = std::vector<float>(nl_.blockPairs().size());
   }
-  double* PF = pair_f_.data();
-  double* PG = pair_g_.data();
+  float* PF = pair_f_.data();
+  float* PG = pair_g_.data();
   grad_c_.resize(nf);
   const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
   const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
@@ -546,11 +554,12 @@ void Simulation::densityStage() {
           const std::uint32_t j = bp[k];
           const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
           const double r2 = dx * dx + dy * dy;
-          double w, f, g;
-          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          float w, f, g;
+          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
           PF[k] = f;
           PG[k] = g;
-          sum_w[l] += r2 > 0 ? w : 0.0;  // padding rows list i itself
+          // Padding rows list i itself; a product, since GCC does not vectorise a select here.
+          sum_w[l] += w * (r2 > 0 ? 1.0f : 0.0f);
           sum_gr2[l] += g * r2;
           if constexpr (kShift) {
             gcx[l] += f * dx;
@@ -565,8 +574,8 @@ void Simulation::densityStage() {
           const std::uint32_t j = nbr[k];
           const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
           const double r2 = dx * dx + dy * dy;
-          double w, f, g;
-          cubicSplineTerms(r2, ih2, eta2, w, f, g);
+          float w, f, g;
+          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
           sum_w[l] += w;
           sum_gr2[l] += g * r2;
           if constexpr (kShift) {
@@ -711,7 +720,7 @@ void Simulation::forceStage() {
   const double* V = v_eval_.data()->data();
   const double *pr = pr_.data(), *vol = vol_.data(), *mass = p_.mass.data();
   const double *mu = p_.mu.data(), *kap = p_.kappa.data();
-  const double *PF = pair_f_.data(), *PG = pair_g_.data();
+  const float *PF = pair_f_.data(), *PG = pair_g_.data();
   const MinImage mi(box_);
   // Transport velocity (Adami et al. 2013, docs/model.md): the background-pressure acceleration
   //   a_b,i = -(p_b / m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij,  p_b = transport_velocity rho0 c0^2,

@@ -188,7 +188,7 @@ class Simulation {
   std::vector<std::vector<Vec2>> cell_polygons_;  // rest shapes placed at t = 0, unwrapped [m]
   double repulsion_d_ = 0, repulsion_r0_ = 0;     // paper Eq. 8: D [m^2/s^2], r0 [m]
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
-  std::vector<double> pair_f_, pair_g_;  // per listed pair: kernel factors f, g of cubicSplineTerms
+  std::vector<float> pair_f_, pair_g_;   // per listed pair: kernel factors f, g of cubicSplineTerms
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
   std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]

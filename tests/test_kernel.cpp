@@ -49,10 +49,18 @@ TEST(Kernel, BranchFreeTermsMatchKernel) {
   const double eta2 = 0.01;
   for (double q = 0.013; q < 2.5; q += 0.013) {
     double w, f, g;
-    cubicSplineTerms(q * q, 1.0, eta2, w, f, g);
+    cubicSplineTerms(q * q, eta2, w, f, g);
     EXPECT_NEAR(k.sigma * w, k.w(q), 1e-14);
     EXPECT_NEAR(k.sigma * f, k.pressureGradFactor(q), 1e-13);
     EXPECT_NEAR(k.sigma * g, k.gradFactor(q) * q * q / (q * q + eta2), 1e-13);
+    // Single precision, as the pair loops use it: the terms are O(1) (|f| <= 2/q near 0), so
+    // a few float roundings (2^-24 = 6e-8 each) of q^2, the root and the division bound the
+    // error at 1e-6 relative to the larger of the term and 1.
+    float wf, ff, gf;
+    cubicSplineTerms(static_cast<float>(q * q), static_cast<float>(eta2), wf, ff, gf);
+    EXPECT_NEAR(wf, w, 1e-6 * std::max(1.0, std::abs(w))) << "q = " << q;
+    EXPECT_NEAR(ff, f, 1e-6 * std::max(1.0, std::abs(f))) << "q = " << q;
+    EXPECT_NEAR(gf, g, 1e-6 * std::max(1.0, std::abs(g))) << "q = " << q;
   }
 }
 

@@ -124,7 +124,9 @@ TEST(Simulation, BitwiseIdenticalForOneAndTwoThreadsAndReruns) {
 
 // The vectorised, blocked stages must give the accelerations of the plain formula (paper Eq. 5
 // with the mirrored wall velocity and kappa), summed by brute force over all particles, on a
-// disordered state; they differ only by summation order (1e-12 relative).
+// disordered state. They differ by the density stage's single-precision kernel terms
+// (docs/model.md): 6e-8 of each pair term, in sums that cancel to about a tenth of their terms on
+// this state, so about 1e-6 of the largest acceleration (measured 3.4e-8).
 TEST(Simulation, VectorisedStagesMatchTheBruteForceFormula) {
   SceneSpec s = morrisScene(ValidationCase::Couette, 20);
   Simulation sim(s);
@@ -143,7 +145,7 @@ TEST(Simulation, VectorisedStagesMatchTheBruteForceFormula) {
     scale = std::max(scale, (ref.pressure + ref.viscous).norm());
   }
   ASSERT_GT(scale, 0);
-  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_LT(worst, 1e-6 * scale);
 }
 
 // A time step 20x the viscous limit makes the explicit viscous update unstable; the watchdog

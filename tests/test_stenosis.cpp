@@ -74,8 +74,9 @@ TEST(Stenosis, WallParticlesLieBehindTheSurfaceAndFluidFillsTheGap) {
     if (std::abs(x.x() - 10e-6) < 0.2e-6)
       throat_lo = std::min(throat_lo, x.y()), throat_hi = std::max(throat_hi, x.y());
     // Masses come from the initial number density (docs/model.md); a full support gives every
-    // particle the lattice value the wall particles carry (1e-12: summation round-off).
-    EXPECT_NEAR(p.mass[i] / p.mass[p.n_fluid], 1.0, 1e-12)
+    // particle the lattice value the wall particles carry, to the rounding of the fluid sums'
+    // single-precision kernel terms (7e-8 measured, docs/model.md; 1e-6 allows for it).
+    EXPECT_NEAR(p.mass[i] / p.mass[p.n_fluid], 1.0, 1e-6)
         << "fluid particle " << i << " at " << x.transpose();
   }
   // The first fluid rows at the throat lie within a spacing of the 2 um and 7.6 um surfaces.

@@ -46,9 +46,10 @@ TEST(Transport, FluidAtRestOnTheLatticeDoesNotMove) {
   double moved = 0;
   for (std::size_t i = 0; i < sim.particles().n_fluid; ++i)
     moved = std::max(moved, (sim.particles().x[i] - x0[i]).norm());
-  // Rounding only: the sums over a symmetric support cancel to about 1e-16 of their terms, which
-  // over 200 steps is many orders below the spacing (0.2 um).
-  EXPECT_LT(moved, 1e-9 * sim.spec().dx);
+  // Rounding only: the sums over a symmetric support cancel to the rounding of the
+  // single-precision kernel terms (6e-8 of a term, docs/model.md), which over 200 steps moves a
+  // particle by 1e-8 of the spacing (0.2 um); 1e-6 of it bounds that with margin.
+  EXPECT_LT(moved, 1e-6 * sim.spec().dx);
 }
 
 // The background acceleration against paper-independent arithmetic: one particle displaced by
@@ -87,8 +88,10 @@ TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
   const Vec2 expected = dt * tau * a_b;
   std::printf("displacement by the background pressure %.3e m (expected %.3e m)\n", extra.norm(),
               expected.norm());
-  // Same terms summed in another order: agreement to rounding, far below 1e-9 of the term.
-  EXPECT_LT((extra - expected).norm(), 1e-9 * expected.norm());
+  // Same terms in double here and single precision in the solver (docs/model.md, 6e-8 of each
+  // term) in a sum that cancels to about a tenth of its terms: measured 2e-6 of the result,
+  // so 1e-5. A wrong factor or term would be off by order one.
+  EXPECT_LT((extra - expected).norm(), 1e-5 * expected.norm());
   EXPECT_LT(a_b.dot(shift), 0.0);  // restoring
 }
 
