@@ -35,17 +35,17 @@ struct Box {
   }
 };
 
-// Branch-free minimum image for vector loops: a non-periodic axis never wraps.
+// Branch-free minimum image for vector loops: d - L nearbyint(d / L), which GCC vectorises as a
+// rounding instruction; a non-periodic axis takes 1/L = 0 and never wraps.
 struct MinImage {
-  double lx, hx, ly, hy;  // period and half period per axis [m]; half = inf when not periodic
+  double lx, ilx, ly, ily;  // period per axis [m] and its inverse (0 when not periodic) [1/m]
   explicit MinImage(const Box& b)
       : lx(b.size.x()),
-        hx(b.periodic[0] ? 0.5 * b.size.x() : HUGE_VAL),
+        ilx(b.periodic[0] ? 1.0 / b.size.x() : 0.0),
         ly(b.size.y()),
-        hy(b.periodic[1] ? 0.5 * b.size.y() : HUGE_VAL) {}
-  // Written as arithmetic on the comparisons so that GCC vectorises every loop that uses it.
-  double x(double d) const { return d - lx * double(d > hx) + lx * double(d < -hx); }
-  double y(double d) const { return d - ly * double(d > hy) + ly * double(d < -hy); }
+        ily(b.periodic[1] ? 1.0 / b.size.y() : 0.0) {}
+  double x(double d) const { return d - lx * std::nearbyint(d * ilx); }
+  double y(double d) const { return d - ly * std::nearbyint(d * ily); }
 };
 
 }  // namespace rbcflow
