@@ -1,6 +1,7 @@
 // The 2D cubic spline smoothing kernel (paper Eq. 6) with support 2h.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -76,15 +77,16 @@ namespace rbcflow {
 // single precision").
 template <class T>
 inline void cubicSplineTerms(T q2, T e2, T& w, T& f, T& g) {
-  const T q = std::sqrt(q2), t = T(2) - q;
+  // t = 2 - q clamped at 0, so that the outer branch itself vanishes beyond the support: one
+  // select per term, which GCC vectorises without mask juggling.
+  const T q = std::sqrt(q2), t = std::max(T(2) - q, T(0));
   const T w_in = T(2) / T(3) - q2 + T(0.5) * q2 * q, w_out = t * t * t * (T(1) / T(6));
   // dW/dq = F with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
-  const T F = q < T(1) ? q * (T(-2) + T(1.5) * q) : (q < T(2) ? T(-0.5) * t * t : T(0));
+  const bool inner = q < T(1);
+  const T F = inner ? q * (T(-2) + T(1.5) * q) : T(-0.5) * t * t;
   const T den = q2 + e2;
-  const T inv = T(1) / ((q > T(1e-12) ? q : T(1e-12)) * den);
-  // Two selects in sequence: GCC vectorises the float form of this, not of a nested select.
-  const T w_outer = q < T(2) ? w_out : T(0);
-  w = q < T(1) ? w_in : w_outer;
+  const T inv = T(1) / (std::max(q, T(1e-12)) * den);
+  w = inner ? w_in : w_out;
   f = (q < T(2) / T(3) ? T(-2) / T(3) : F) * den * inv;
   g = F * q2 * inv;
 }
