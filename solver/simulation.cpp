@@ -373,8 +373,8 @@ std::size_t Simulation::memoryBytes() const {
   const DynamicState& g = last_good_;
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
-         bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(pr_) +
-         bytes(vol_) + bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
+         bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(src_) +
+         bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
          bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) +
          nl_.memoryBytes();
 }
@@ -698,28 +698,24 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
 void Simulation::forceStage() {
   const std::size_t nf = p_.n_fluid, n = p_.size();
   const double ih2 = kernel_.inv_h * kernel_.inv_h, fscale = kernel_.sigma * ih2;
-  const double s2 = d_.support * d_.support;
+  const double s2 = d_.support * d_.support, e2 = eta2_ * ih2;
   // Drive (model.md §4): the uniform body force on all plasma, or the inlet pressure as a body
   // force on the plasma in the band x < band_width.
   const Vec2 body = driveForce(spec_);
   const bool band = spec_.drive_mode == DriveMode::InletBand;
 
-  // Per-particle factors of the pair terms: p/rho^2 and the volume m/rho.
-  pr_.resize(n);
-  vol_.resize(n);
+  // What the pair terms read of a neighbour, one record per particle (a neighbour's fields then
+  // share one address): position, velocity, mass, p/rho^2, volume m/rho, viscosity, kappa.
+  src_.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    pr_[i] = p_.p[i] / (p_.rho[i] * p_.rho[i]);
-    vol_[i] = p_.mass[i] / p_.rho[i];
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    src_[i] = {p_.x[i].x(), p_.x[i].y(), v_eval_[i].x(), v_eval_[i].y(), p_.mass[i],
+               p_.p[i] / (p_.rho[i] * p_.rho[i]), p_.mass[i] / p_.rho[i], p_.mu[i], p_.kappa[i]};
 
   constexpr std::size_t B = NeighborList::kBlock;
   const std::uint32_t* nbr = nl_.nbr().data();
   const std::uint32_t* bp = nl_.blockPairs().data();
-  const double* X = p_.x.data()->data();
-  const double* V = v_eval_.data()->data();
-  const double *pr = pr_.data(), *vol = vol_.data(), *mass = p_.mass.data();
-  const double *mu = p_.mu.data(), *kap = p_.kappa.data();
+  const PairSource* S = src_.data();
   const float *PF = pair_f_.data(), *PG = pair_g_.data();
   const MinImage mi(box_);
   // Transport velocity (Adami et al. 2013, docs/model.md): the background-pressure acceleration
@@ -737,33 +733,33 @@ void Simulation::forceStage() {
       alignas(64) double apx[B] = {}, apy[B] = {}, avx[B] = {}, avy[B] = {};
       alignas(64) double bgx[B] = {}, bgy[B] = {};
       for (std::size_t l = 0; l < B; ++l) {
-        const std::size_t i = std::min(b * B + l, nf - 1);
-        xi[l] = X[2 * i];
-        yi[l] = X[2 * i + 1];
-        vxi[l] = V[2 * i];
-        vyi[l] = V[2 * i + 1];
-        pri[l] = pr[i];
-        mui[l] = mu[i];
-        ki[l] = kap[i];
-        v2i[l] = vol[i] * vol[i];
+        const PairSource& si = S[std::min(b * B + l, nf - 1)];
+        xi[l] = si.x;
+        yi[l] = si.y;
+        vxi[l] = si.vx;
+        vyi[l] = si.vy;
+        pri[l] = si.pr;
+        mui[l] = si.mu;
+        ki[l] = si.kappa;
+        v2i[l] = si.vol * si.vol;
       }
       const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
       for (std::size_t r = 0; r < rows; ++r) {
 #pragma omp simd
         for (std::size_t l = 0; l < B; ++l) {
           const std::size_t k = base + r * B + l;
-          const std::uint32_t j = bp[k];
-          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const PairSource& sj = S[bp[k]];
+          const double dx = mi.x(xi[l] - sj.x), dy = mi.y(yi[l] - sj.y);
           // Symmetric pressure term.
-          const double cp = mass[j] * (pri[l] + pr[j]) * PF[k];
+          const double cp = sj.mass * (pri[l] + sj.pr) * PF[k];
           apx[l] -= cp * dx;
           apy[l] -= cp * dy;
           // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
-          const double cv = vol[j] * (mui[l] + mu[j]) * 0.5 * (ki[l] + kap[j]) * PG[k];
-          avx[l] += cv * (vxi[l] - V[2 * j]);
-          avy[l] += cv * (vyi[l] - V[2 * j + 1]);
+          const double cv = sj.vol * (mui[l] + sj.mu) * 0.5 * (ki[l] + sj.kappa) * PG[k];
+          avx[l] += cv * (vxi[l] - sj.vx);
+          avy[l] += cv * (vyi[l] - sj.vy);
           if constexpr (kTransport) {
-            const double cb = (v2i[l] + vol[j] * vol[j]) * PF[k];
+            const double cb = (v2i[l] + sj.vol * sj.vol) * PF[k];
             bgx[l] += cb * dx;
             bgy[l] += cb * dy;
           }
@@ -771,19 +767,41 @@ void Simulation::forceStage() {
       }
       for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
         const std::size_t i = b * B + l;
-        Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
-        Vec2 bg = fscale * Vec2(bgx[l], bgy[l]);
-        // Wall neighbours: the mirrored velocity of pairAccel.
+        // Wall neighbours, into the same sums: pairAccel's mirrored velocity, with i's own
+        // viscosity and normalisation for the wall. The mirror distance d_i is per side.
+        int side_i = -1;
+        double inv_di = 0;
         for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
           const std::uint32_t j = nbr[k];
-          const Vec2 d = box_.separation(p_.x[i], p_.x[j]);
-          const double r2 = d.squaredNorm();
+          const PairSource& sj = S[j];
+          const double dx = mi.x(xi[l] - sj.x), dy = mi.y(yi[l] - sj.y);
+          const double r2 = dx * dx + dy * dy;
           if (r2 >= s2) continue;
-          const PairAccel pa = pairAccel(i, j, d, r2);
-          acc += pa.pressure + pa.viscous;
-          if constexpr (kTransport)
-            bg += (v2i[l] + vol[j] * vol[j]) * kernel_.pressureGradFactor(std::sqrt(r2)) * d;
+          double w, f, g;
+          cubicSplineTerms(r2 * ih2, e2, w, f, g);
+          const std::size_t wi = j - nf;
+          const int side = p_.wall_side[wi];
+          if (side != side_i) {
+            side_i = side;
+            inv_di = 1.0 / wallDistance(i, side);
+          }
+          const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
+          const Vec2& vw = wall_velocity_[side];
+          const double cp = sj.mass * (pri[l] + sj.pr) * f;
+          apx[l] -= cp * dx;
+          apy[l] -= cp * dy;
+          // v_i - v_j = (1 + ratio) (v_i - v_w).
+          const double cv = sj.vol * 2.0 * mui[l] * ki[l] * g * (1.0 + ratio);
+          avx[l] += cv * (vxi[l] - vw.x());
+          avy[l] += cv * (vyi[l] - vw.y());
+          if constexpr (kTransport) {
+            const double cb = (v2i[l] + sj.vol * sj.vol) * f;
+            bgx[l] += cb * dx;
+            bgy[l] += cb * dy;
+          }
         }
+        Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
+        const Vec2 bg = fscale * Vec2(bgx[l], bgy[l]);
         if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
         p_.a[i] = acc;
         if constexpr (kTransport)

@@ -192,7 +192,13 @@ class Simulation {
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
   std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]
-  std::vector<double> pr_, vol_;         // per step: p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
+  // Per step, what the force stage's pair terms read of a neighbour (forceStage).
+  struct PairSource {
+    double x, y, vx, vy;  // position [m], velocity v* [m/s]
+    double mass, pr, vol;  // [kg/m], p/rho^2 [Pa m^6/kg^2], m/rho [m^2]
+    double mu, kappa;      // viscosity [Pa s], viscous normalisation [-]
+  };
+  std::vector<PairSource> src_;
   double eta2_ = 0;                      // Morris regulariser 0.01 h^2 [m^2]
   double skin_ = 0;                      // Verlet skin [m]
 

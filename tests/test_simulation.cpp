@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cstdio>
 #include <random>
 
 #include "solver/simulation.hpp"
@@ -145,6 +146,7 @@ TEST(Simulation, VectorisedStagesMatchTheBruteForceFormula) {
     scale = std::max(scale, (ref.pressure + ref.viscous).norm());
   }
   ASSERT_GT(scale, 0);
+  std::printf("largest deviation %.2g of the largest acceleration\n", worst / scale);
   EXPECT_LT(worst, 1e-6 * scale);
 }
 
