@@ -64,8 +64,9 @@ def main():
         if w.any():
             print(f"  inclination over strain {strain[w][0]:.1f}-{strain[w][-1]:.1f}: "
                   f"mean {inc[w].mean():.2f} deg, std {inc[w].std():.2f}")
-        late = inc[strain >= 10] - inc[strain >= 10].mean()
-        power = np.abs(np.fft.rfft(late)) ** 2
+        # The swing's spectrum, once the run is past a strain of 10 by a few samples.
+        late = inc[strain >= 10] - inc[strain >= 10].mean() if (strain >= 10).sum() > 4 else []
+        power = np.abs(np.fft.rfft(late)) ** 2 if len(late) else []
         if len(power) > 2:
             freq = np.fft.rfftfreq(len(late), d=strain[1] - strain[0])
             k = np.argmax(power[1:]) + 1
