@@ -73,7 +73,7 @@ def main():
             print(f"  swing: dominant period {1 / freq[k]:.1f} strains "
                   f"({power[k] / power[1:].sum():.2f} of the power)")
         windows = [f"{s:.0f}-{s + 10:.0f}: {inc[(strain >= s) & (strain < s + 10)].mean():.2f}"
-                   for s in np.arange(0, strain[-1] - 10 + 1e-9, 10)]
+                   for s in np.arange(0, strain[-1] - 10 + 0.01, 10)]
         print("  by 10 strains: " + ", ".join(windows))
         t, ang = node_angles(run, 0, sc['domain']['length'])
         fw = (gamma * t >= args.a - 1e-9) & (gamma * t <= args.b + 1e-9)
