@@ -36,7 +36,8 @@ struct Box {
 };
 
 // Branch-free minimum image for vector loops: d - L nearbyint(d / L), which GCC vectorises as a
-// rounding instruction; a non-periodic axis takes 1/L = 0 and never wraps.
+// rounding instruction (SSE4.1 and later: a build with RBCFLOW_NATIVE=OFF for plain x86-64 calls
+// libm here instead, correct but scalar); a non-periodic axis takes 1/L = 0 and never wraps.
 struct MinImage {
   double lx, ilx, ly, ily;  // period per axis [m] and its inverse (0 when not periodic) [1/m]
   explicit MinImage(const Box& b)
