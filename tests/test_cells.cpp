@@ -56,6 +56,9 @@ TEST(Cells, HealthyCellAtRestKeepsItsPlaceAndShape) {
   const CellDiagnostics d0 = sim.cellDiagnostics()[0];
   ASSERT_TRUE(sim.advanceTo(1e-4)) << sim.failure()->message();
   const CellDiagnostics d = sim.cellDiagnostics()[0];
+  std::printf("centroid drift %.2g um, area drift %.2g, max density deviation %.2g\n",
+              (d.centroid - d0.centroid).norm() * 1e6, d.area_drift,
+              sim.diagnostics().max_density_deviation);
   EXPECT_LT((d.centroid - d0.centroid).norm(), 0.01e-6);
   EXPECT_LT(std::abs(d.area_drift), 0.005);
   EXPECT_EQ(sim.leaks(), 0u);
