@@ -21,6 +21,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+# Open MPI spreads a sweep's runs over ranks and machines (app/sweep_mpi.cpp); optional.
+find_package(MPI COMPONENTS C)
 # Rendering and VTK output (render/): Debian's VTK 9.1 is built for X only, so off-screen frames
 # come from an EGL context of our own, or from VTK's X window on an X display such as Xvfb
 # (render/offscreen*.cpp).

@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth ffmpeg
   libglfw3-dev libimgui-dev libstb-dev xdotool
+  libopenmpi-dev openmpi-bin chromium python3-h5py python3-numpy
 )
 missing=()
 for p in "${packages[@]}"; do

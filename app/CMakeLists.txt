@@ -6,7 +6,12 @@ target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)
 
 add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
-  cmd_sweep.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
+  sweep.cpp sweep_mpi.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
+# Sweeps over MPI ranks (Open MPI); without MPI, rbcflow sweep runs in one process.
+if(MPI_C_FOUND)
+  target_link_libraries(rbcflow PRIVATE MPI::MPI_C)
+  target_compile_definitions(rbcflow PRIVATE RBCFLOW_HAVE_MPI)
+endif()
 target_link_libraries(rbcflow PRIVATE rbcflow_app CLI11::CLI11)
 # rbcflow bench times the shipped capillary scenes.
 target_compile_definitions(rbcflow PRIVATE RBCFLOW_ASSET_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -2,6 +2,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +29,22 @@ namespace {
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void onSigint(int) { g_interrupted.store(true); }
+
+// SIGINT, SIGTERM and SIGHUP stop a run between two steps, files closed; the previous handlers
+// come back when the run returns. A caller that owns the signals passes its own stop flag.
+struct StopSignals {
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  void (*previous[3])(int) = {};
+  bool installed = false;
+  explicit StopSignals(bool install) : installed(install) {
+    if (!installed) return;
+    for (int i = 0; i < 3; ++i) previous[i] = std::signal(kSignals[i], onSigint);
+  }
+  ~StopSignals() {
+    if (installed)
+      for (int i = 0; i < 3; ++i) std::signal(kSignals[i], previous[i]);
+  }
+};
 
 // Check a parsed scene, printing every error; empty optional on bad input.
 std::optional<SceneSpec> checked(ParseResult r, const std::string& source) {
@@ -112,13 +129,11 @@ std::uint64_t nextRow(double t, double interval) {
 }
 
 int runCommand(const RunOptions& o) {
-  // Ctrl-C from here on stops between steps; before the first step it stops after set-up.
+  // Ctrl-C (or SIGTERM, SIGHUP) from here on stops between steps; before the first step it
+  // stops after set-up.
   g_interrupted = false;
-  auto previous = std::signal(SIGINT, onSigint);
-  struct RestoreSignal {
-    void (*handler)(int);
-    ~RestoreSignal() { std::signal(SIGINT, handler); }
-  } restore_signal{previous};
+  const StopSignals signals(o.stop == nullptr);
+  const std::atomic<bool>& interrupted = o.stop ? *o.stop : g_interrupted;
 
   // The scene: from its file, or the one stored in the checkpoint being restarted.
   std::optional<Checkpoint> ckpt;
@@ -184,7 +199,7 @@ int runCommand(const RunOptions& o) {
     fs::remove(out / "last_good.h5", ec);
   writeTextAtomically(out / "scene.resolved.toml", resolved);
   const std::uint64_t fingerprint = sceneFingerprint(resolved);
-  std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
+  if (!o.quiet) std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
                ckpt ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,
                sim.particles().size() - sim.particles().n_fluid, sim.derived().h, sim.derived().c0,
                ckpt ? (", restarted at t = " + std::to_string(sim.time()) + " s").c_str() : "");
@@ -199,22 +214,40 @@ int runCommand(const RunOptions& o) {
   if (first_row < k) emit(first_row);
 
   // Step to each output time; Ctrl-C stops between steps with every file closed and valid.
-  Progress progress(spec->end_time, sim.time(), sim.stepCount());
+  // Besides every checkpoint_interval steps, a checkpoint is written every checkpoint_seconds of
+  // wall time (the clock is read every 64 steps); a later restart from either is bitwise.
+  std::optional<Progress> progress;
+  if (!o.quiet) progress.emplace(spec->end_time, sim.time(), sim.stepCount());
+  using Clock = std::chrono::steady_clock;
+  const double t_start = sim.time();
+  Clock::time_point last_checkpoint = Clock::now(), last_report = Clock::now();
   const std::uint64_t every = std::uint64_t(spec->checkpoint_interval);
   bool ok = true;
-  while (sim.time() < spec->end_time && ok && !g_interrupted) {
+  while (sim.time() < spec->end_time && ok && !interrupted) {
     // The last row is at the end time, also when k * interval misses it by a rounding error.
     const double t_k = double(k) * interval;
     const double t_out = t_k >= spec->end_time * (1 - 1e-12) ? spec->end_time : t_k;
-    while (sim.time() < t_out && !g_interrupted) {
+    while (sim.time() < t_out && !interrupted) {
       if (!(ok = sim.stepToward(t_out))) break;
       if (every > 0 && sim.stepCount() % every == 0)
         output.checkpoint(makeCheckpoint(sim, resolved, "periodic"));
-      progress.update(sim.time(), sim.stepCount());
+      if (progress) progress->update(sim.time(), sim.stepCount());
+      if ((sim.stepCount() & 63) == 0 && (o.checkpoint_seconds > 0 || o.on_progress)) {
+        const Clock::time_point now = Clock::now();
+        if (o.checkpoint_seconds > 0 &&
+            std::chrono::duration<double>(now - last_checkpoint).count() >= o.checkpoint_seconds) {
+          output.checkpoint(makeCheckpoint(sim, resolved, "periodic"));
+          last_checkpoint = now;
+        }
+        if (o.on_progress && now - last_report >= std::chrono::seconds(1)) {
+          o.on_progress((sim.time() - t_start) / (spec->end_time - t_start), sim.stepCount());
+          last_report = now;
+        }
+      }
     }
     if (sim.time() >= t_out) emit(k++);
   }
-  progress.finish(sim.time(), sim.stepCount());
+  if (progress) progress->finish(sim.time(), sim.stepCount());
 
   // Report how the run ended; the last state is a checkpoint in every case.
   if (!ok) {
@@ -230,22 +263,23 @@ int runCommand(const RunOptions& o) {
                  (out / "last_good.h5").c_str());
     return kExitNumerical;
   }
-  if (g_interrupted) {
+  if (interrupted) {
     emit(k);
     output.checkpoint(makeCheckpoint(sim, resolved, "interrupted"));
     output.close("interrupted at t = " + std::to_string(sim.time()) + " s");
     plotsAndMovie(out, *spec, false);
-    std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid; "
+    if (!o.quiet) std::fprintf(stderr, "rbcflow: interrupted at t = %g s; %s is closed and valid; "
                  "rbcflow run --restart %s continues\n", sim.time(),
                  (out / "diagnostics.h5").c_str(), (out / "checkpoint.h5").c_str());
     return kExitInterrupted;
   }
   output.checkpoint(makeCheckpoint(sim, resolved, "final"));
   output.close("complete");
-  if (!output.glDescription().empty())
+  if (!output.glDescription().empty() && !o.quiet)
     std::fprintf(stderr, "rbcflow: frames drawn with OpenGL %s\n", output.glDescription().c_str());
   plotsAndMovie(out, *spec, true);
   const GlobalDiagnostics g = sim.diagnostics();
+  if (o.quiet) return kExitOk;
   printCellSummary(sim);
   std::fprintf(stderr, "rbcflow: done, t = %g s in %llu steps; flow rate %g m^2/s, max |rho/rho0-1| "
                "%.3g; output in %s\n", g.t, static_cast<unsigned long long>(g.step), g.flow_rate,

@@ -1,6 +1,8 @@
 // The subcommands of `rbcflow`. Each returns the process exit code.
 #pragma once
 
+#include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +33,14 @@ struct RunOptions {
   std::vector<std::string> overrides;
   int threads = 0;  // 0: OpenMP default
   double dx = 0;    // > 0: run at this particle spacing, cells rescaled (atResolution) [m]
+  // For a run inside another command (rbcflow sweep):
+  bool quiet = false;  // no progress line and no end-of-run summary
+  // Called from the stepping thread about every second: (t - t_start) / (t_end - t_start), step.
+  std::function<void(double fraction, std::uint64_t step)> on_progress;
+  // When set, the run stops as on Ctrl-C once it is true, and no signal handler is installed
+  // (the caller owns SIGINT/SIGTERM/SIGHUP).
+  const std::atomic<bool>* stop = nullptr;
+  double checkpoint_seconds = 0;  // > 0: also a checkpoint every this many wall seconds
 };
 int runCommand(const RunOptions& o);
 
@@ -71,14 +81,6 @@ struct MovieOptions {
   int fps = 0;      // 0: the run's render.fps
 };
 int movieCommand(const MovieOptions& o);
-
-struct SweepOptions {
-  std::string study;
-  std::string out;          // empty: out/<study file stem>; variation k goes to OUT/<name>
-  bool check_only = false;
-  int threads = 0;
-};
-int sweepCommand(const SweepOptions& o);
 
 struct RenderOptions {
   std::string out;       // a run's output folder holding series.pvd

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "app/commands.hpp"
+#include "app/sweep.hpp"
 
 int main(int argc, char** argv) {
   using namespace rbcflow::app;
@@ -82,11 +83,30 @@ int main(int argc, char** argv) {
   c_shape->add_flag("--json", shape.json, "One JSON object, SI units");
 
   SweepOptions sweep;
-  auto* c_sweep = cli.add_subcommand("sweep", "Check or run every variation of a study file");
-  c_sweep->add_option("study", sweep.study, "Study file (TOML, see assets/studies)")->required();
-  c_sweep->add_option("--out", sweep.out, "Output folder (default: out/<study name>)");
+  auto* c_sweep = cli.add_subcommand(
+      "sweep", "Check or run every variation of one or several study files; under mpirun the "
+               "runs are spread over the ranks. A rerun skips complete variations and continues "
+               "interrupted ones from their checkpoints; DIR/sweep.json records every variation");
+  c_sweep->add_option("study", sweep.studies, "Study files (TOML, see assets/studies)")->required();
+  c_sweep->add_option("--out", sweep.out,
+                      "Output folder (default: out/<study name>, or out/sweep for several "
+                      "studies); a variation runs in OUT/<variation>, or OUT/<study>/<variation>");
   c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
-  c_sweep->add_option("--threads", sweep.threads, "OpenMP threads")->check(CLI::PositiveNumber);
+  c_sweep->add_option("--threads", sweep.threads, "OpenMP threads per run (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  c_sweep->add_flag("--retry-failed", sweep.retry_failed,
+                    "Run the variations that failed before again, from the start");
+  c_sweep->add_option("--set", sweep.overrides,
+                      "Override a scene key in every variation: key.path=value (repeatable)");
+  c_sweep->add_option("--dx", sweep.dx, "Run every variation at this particle spacing [m]")
+      ->check(CLI::Range(5e-8, 1e-5));
+  c_sweep->add_option("--checkpoint-seconds", sweep.checkpoint_seconds,
+                      "Wall seconds between a run's checkpoints (default 60)")
+      ->check(CLI::Range(1.0, 86400.0));
+  c_sweep->add_option("--rank-timeout", sweep.rank_timeout,
+                      "Seconds without a word from a rank before its run is handed to another "
+                      "(default 600)")
+      ->check(CLI::Range(5.0, 86400.0));
 
   MovieOptions movie;
   auto* c_movie = cli.add_subcommand("movie", "Encode a run's PNG frames into OUT/movie.mp4 (ffmpeg)");

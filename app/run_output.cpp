@@ -54,7 +54,7 @@ DiagnosticsFile openDiagnostics(const fs::path& dir, const SceneSpec& spec,
                                 const std::string& scene,
                                 const std::optional<RunOutput::Resume>& resume) {
   const std::string path = (dir / "diagnostics.h5").string();
-  if (resume) checkSameScene(path, spec);
+  if (resume) checkSameScene(fs::exists(path + ".ckpt") ? path + ".ckpt" : path, spec);
   return resume ? DiagnosticsFile(path, scene, resume->step) : DiagnosticsFile(path, scene);
 }
 }  // namespace
@@ -124,8 +124,13 @@ void RunOutput::writePng(const FrameSnapshot& s) {
   renderer_->writePng(render::toPolyData(s, png_fields_), style_, dir_ / "frames" / name);
 }
 
+// The rows so far go to the diagnostics journal first, so that whichever checkpoint a restart
+// finds, the journal holds at least every row before it.
 void RunOutput::checkpoint(Checkpoint c, const std::string& name) {
-  thread_.post([path = (dir_ / name).string(), c = std::move(c)] { writeCheckpoint(path, c); });
+  thread_.post([this, path = (dir_ / name).string(), c = std::move(c)] {
+    diag_.journal();
+    writeCheckpoint(path, c);
+  });
 }
 
 // Every file is closed even after an error, so that what was written stays valid; the first

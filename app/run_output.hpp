@@ -42,7 +42,8 @@ class RunOutput {
   void row(const GlobalDiagnostics& g, std::vector<CellDiagnostics> cells);
   // A diagnostics row and a frame for every frame writer.
   void frame(FrameSnapshot s);
-  // Write `c` to checkpoint.h5 (or `name` in the folder), replacing the previous one.
+  // Write `c` to checkpoint.h5 (or `name` in the folder), replacing the previous one, after the
+  // diagnostics rows so far are made durable (DiagnosticsFile::journal).
   void checkpoint(Checkpoint c, const std::string& name = "checkpoint.h5");
   // Rethrow a writer error, if any.
   void check() { thread_.check(); }

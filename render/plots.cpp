@@ -22,6 +22,7 @@
 
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
+#include "solver/cell_roles.hpp"
 
 namespace rbcflow::render {
 
@@ -100,7 +101,7 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
       auto t = vtkSmartPointer<vtkDoubleArray>::New();
       t->SetName("t");
       auto y = vtkSmartPointer<vtkDoubleArray>::New();
-      const std::string label = runs[r].name + " cell " + std::to_string(c);
+      const std::string label = runs[r].name + " " + runs[r].cells[c].role;
       y->SetName(label.c_str());
       for (std::size_t i = 0; i < v.size() && i < runs[r].t.size(); ++i)
         if (!(q.zero_is_none && v[i] == 0)) {
@@ -157,8 +158,13 @@ RunDiagnostics readRunDiagnostics(const fs::path& run) {
       c.velocity_x = readSeries(f, g + "velocity_x", "m/s", 1e3);
       c.next_distance = readSeries(f, g + "next_distance", "m", 1e6);
       c.dp = readSeries(f, g + "dp", "Pa", 1);
+      c.centroid_x = readSeries(f, g + "centroid_x", "m", 1e6);
       d.cells.push_back(std::move(c));
     }
+    std::vector<double> x0;
+    for (const auto& c : d.cells) x0.push_back(c.centroid_x.empty() ? 0.0 : c.centroid_x.front());
+    const std::vector<std::string> roles = cellRoles(x0);
+    for (std::size_t k = 0; k < d.cells.size(); ++k) d.cells[k].role = roles[k];
   } catch (const H5::Exception& e) {
     throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() +
                              ")");

@@ -1,7 +1,8 @@
 // Plots of a run's per-cell diagnostics (diagnostics.h5), like the paper's figures: deformation
 // index, mean x-velocity, centre distance to the next cell and ΔP per cell, each against time.
 // Several runs are overlaid: a cell keeps its frame colour (kCellPalette), a run its line style
-// (solid, dashed, dotted, ...), and the legend names "run-folder cell k". VTK charts rendered
+// (solid, dashed, dotted, ...), and the legend names "run-folder role" (single, leading, middle,
+// trailing: cellRoles). VTK charts rendered
 // through an OffscreenContext of their own, so they can be drawn on any thread.
 #pragma once
 
@@ -20,6 +21,8 @@ struct RunDiagnostics {
     std::vector<double> velocity_x;     // mean x-velocity [mm/s]
     std::vector<double> next_distance;  // centre distance to the next cell [µm], 0: none
     std::vector<double> dp;             // ΔP across the cell [Pa]
+    std::vector<double> centroid_x;     // centre x [µm]
+    std::string role;                   // single, leading, middle or trailing (cellRoles)
   };
   std::vector<Cell> cells;  // empty: the run has no cells
 };

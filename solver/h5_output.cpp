@@ -125,15 +125,18 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
   auto& m = *impl_;
   m.path = path;
   m.part = path + ".part";
-  if (!std::filesystem::exists(path)) {
+  // The journal of a run that did not close is newer than the last closed file.
+  const std::string journal = path + ".ckpt";
+  const std::string source = std::filesystem::exists(journal) ? journal : path;
+  if (!std::filesystem::exists(source)) {
     createDiagnostics(m, resolved_scene);
     return;
   }
   // Start again from a copy of the old file without the rows from first_new_step on.
   H5::Exception::dontPrint();
   std::error_code ec;
-  std::filesystem::copy_file(path, m.part, std::filesystem::copy_options::overwrite_existing, ec);
-  if (ec) throw std::runtime_error(m.part + ": cannot copy " + path + " (" + ec.message() + ")");
+  std::filesystem::copy_file(source, m.part, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec) throw std::runtime_error(m.part + ": cannot copy " + source + " (" + ec.message() + ")");
   try {
     m.file = H5::H5File(m.part, H5F_ACC_RDWR);
     setTextAttr(m.file, "scene", resolved_scene);
@@ -176,7 +179,7 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
     m.rows = keep;
     m.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {
-    throw std::runtime_error(path + ": cannot continue this diagnostics file (" +
+    throw std::runtime_error(source + ": cannot continue this diagnostics file (" +
                              e.getDetailMsg() + ")");
   }
 }
@@ -228,6 +231,19 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellD
   }
 }
 
+void DiagnosticsFile::journal() {
+  auto& m = *impl_;
+  if (m.file.getId() < 0 || m.failed) return;
+  const std::string journal = m.path + ".ckpt";
+  try {
+    H5::Exception::dontPrint();
+    m.file.flush(H5F_SCOPE_GLOBAL);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(m.part + ": cannot flush (" + e.getDetailMsg() + ")");
+  }
+  copyFileDurably(m.part, journal);
+}
+
 void DiagnosticsFile::close(const std::string& status) {
   auto& m = *impl_;
   if (m.file.getId() < 0) return;
@@ -249,6 +265,8 @@ void DiagnosticsFile::close(const std::string& status) {
     throw std::runtime_error(m.part + ": cannot close (" + e.getDetailMsg() + ")");
   }
   renameIntoPlace(m.part, m.path);
+  std::error_code ec;
+  std::filesystem::remove(m.path + ".ckpt", ec);
 }
 
 }  // namespace rbcflow

@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -41,6 +42,23 @@ bool validName(const std::string& s) {
 
 }  // namespace
 
+const std::vector<std::string>& findingsSections() {
+  static const std::vector<std::string> s = {"validation", "3.2", "3.3", "3.4-leading",
+                                             "3.4-trailing", "3.5-leading", "3.5-trailing", "3.6"};
+  return s;
+}
+
+bool isFindingsSection(const std::string& s) {
+  const auto& all = findingsSections();
+  return std::find(all.begin(), all.end(), s) != all.end();
+}
+
+std::string findingsSectionList() {
+  std::string list;
+  for (const std::string& s : findingsSections()) list += (list.empty() ? "\"" : ", \"") + s + "\"";
+  return list;
+}
+
 StudyResult parseStudyFile(const std::string& path) {
   StudyResult r;
   toml::table t;
@@ -68,9 +86,13 @@ StudyResult parseStudyFile(const std::string& path) {
     } else if (key == "scene") {
       if (auto s = v.value<std::string>()) default_scene = resolve(*s);
       else r.errors.push_back(errorAt(path, &v, key, "expected a string (a scene file)"));
+    } else if (key == "findings") {
+      const auto s = v.value<std::string>();
+      if (s && isFindingsSection(*s)) r.study.findings = *s;
+      else r.errors.push_back(errorAt(path, &v, key, "expected one of " + findingsSectionList()));
     } else if (key != "variation") {
-      r.errors.push_back(errorAtKey(path, k, key, "unknown key; a study has title, scene and "
-                                                   "[[variation]] blocks"));
+      r.errors.push_back(errorAtKey(path, k, key, "unknown key; a study has title, scene, "
+                                                   "findings and [[variation]] blocks"));
     }
   }
 

@@ -17,6 +17,7 @@ struct Variation {
 
 struct Study {
   std::string title;
+  std::string findings;  // which of the paper's findings `rbcflow report` checks ("" none)
   std::vector<Variation> variations;
 };
 
@@ -29,11 +30,19 @@ struct StudyResult {
 // Reads a study file:
 //   title = "..."                         (optional)
 //   scene = "../scenes/x.toml"            (default scene of every variation)
+//   findings = "3.3"                      (optional: the paper's section whose findings
+//                                          `rbcflow report` checks: validation, 3.2 ... 3.6)
 //   [[variation]]
 //   name = "kb_x50"                       (letters, digits, '_', '-', '.')
 //   scene = "..."                         (optional, overrides the default)
 //   set = ["cells[1].bending_stiffness=2.5e-8", ...]   (optional)
 // Errors name the file, line, column and key. Scene errors are not checked here.
 StudyResult parseStudyFile(const std::string& path);
+
+// The values of a study's `findings` key: the paper's sections whose findings the report knows
+// (3.2 also checks §3.1: one against two cells).
+const std::vector<std::string>& findingsSections();
+bool isFindingsSection(const std::string& s);
+std::string findingsSectionList();  // "\"validation\", \"3.2\", ..." for messages
 
 }  // namespace rbcflow

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/frame_renderer.hpp"
+#include "solver/cell_roles.hpp"
 #include "solver/derived.hpp"
 #include "solver/file_io.hpp"
 #include "solver/scene_write.hpp"
@@ -309,6 +310,9 @@ void Panel::drawCells() {
   const SceneSpec& scene = *pub_->scene;
   if (scene.cells.empty()) return;
   ImGui::Separator();
+  std::vector<double> x0;
+  for (const CellSpec& c : scene.cells) x0.push_back(c.center.x());
+  const std::vector<std::string> roles = cellRoles(x0);
   for (std::size_t k = 0; k < scene.cells.size(); ++k) {
     ImGui::PushID(int(k));
     // The cell's colour in the view, then its sliders.
@@ -317,11 +321,7 @@ void Panel::drawCells() {
     ImGui::GetWindowDrawList()->AddRectFilled(c, ImVec2(c.x + s, c.y + s), cellColor(k));
     ImGui::Dummy(ImVec2(s, s));
     ImGui::SameLine();
-    const char* role = scene.cells.size() < 2        ? ""
-                       : k == 0                      ? " (trailing)"
-                       : k + 1 == scene.cells.size() ? " (leading)"
-                                                     : "";
-    ImGui::Text("cell %zu%s   DI %.3f   u %.4f m/s", k, role, pub_->frame.cells[k].di,
+    ImGui::Text("cell %zu (%s)   DI %.3f   u %.4f m/s", k, roles[k].c_str(), pub_->frame.cells[k].di,
                 pub_->frame.cells[k].velocity.x());
     // K_b in units of the healthy value: ImGui's log slider treats values below its format's
     // precision as zero, so it cannot slide over 5e-13..2.5e-8 J/m directly.

@@ -1,0 +1,733 @@
+// rbcflow sweep: planning, run folders, one job, and the coordinator that hands jobs to workers
+// (see sweep.hpp). Under mpirun the messages between ranks go through app/sweep_mpi.hpp.
+#include "app/sweep.hpp"
+
+#include <H5Cpp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "app/commands.hpp"
+#include "app/sweep_mpi.hpp"
+#include "render/plots.hpp"
+#include "solver/checkpoint.hpp"
+#include "solver/derived.hpp"
+#include "solver/file_io.hpp"
+#include "solver/h5_text.hpp"
+#include "solver/scene_check.hpp"
+#include "solver/scene_parse.hpp"
+#include "solver/scene_write.hpp"
+#include "solver/study.hpp"
+
+namespace rbcflow::app {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string hostName() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+std::string nowIso() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string formatDuration(double s) {
+  char buf[64];
+  if (!std::isfinite(s) || s < 0) return "?";
+  if (s < 90) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 5400) std::snprintf(buf, sizeof buf, "%.0f min", s / 60);
+  else std::snprintf(buf, sizeof buf, "%.0f h %02.0f min", std::floor(s / 3600),
+                     std::fmod(s, 3600) / 60);
+  return buf;
+}
+
+// A text attribute of a file's root group, or "" when it is missing.
+std::string rootText(H5::H5File& f, const char* name) {
+  if (!f.attrExists(name)) return "";
+  std::string s;
+  H5::Attribute a = f.openAttribute(name);
+  a.read(a.getStrType(), s);
+  return s;
+}
+
+// A scene's identity: its resolved text without the comment that names where it was read from
+// (a run restarted from its checkpoint says so there, and is still the same run).
+std::string sceneIdentity(SceneSpec spec) {
+  spec.source_file.clear();
+  return writeSceneToml(spec);
+}
+std::string sceneIdentity(const std::string& resolved_text) {
+  const ParseResult p = parseSceneString(resolved_text, "stored scene");
+  return p.spec ? sceneIdentity(*p.spec) : std::string("unparsable");
+}
+
+}  // namespace
+
+// ---- the plan -----------------------------------------------------------------------------
+
+std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
+  SweepPlan plan;
+  plan.out = !o.out.empty() ? fs::path(o.out)
+             : o.studies.size() == 1 ? fs::path("out") / fs::path(o.studies[0]).stem()
+                                     : fs::path("out") / "sweep";
+  // Every study parsed, every variation checked, before anything runs.
+  int bad = 0;
+  std::set<std::string> stems;
+  for (const std::string& file : o.studies) {
+    const StudyResult r = parseStudyFile(file);
+    if (print)
+      for (const auto& e : r.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+    if (!r.ok()) {
+      ++bad;
+      continue;
+    }
+    const std::string stem = fs::path(file).stem().string();
+    if (!stems.insert(stem).second) {
+      if (print) std::fprintf(stderr, "%s: a study named '%s' is already in this sweep (its runs would share "
+                   "DIR/%s)\n", file.c_str(), stem.c_str(), stem.c_str());
+      ++bad;
+      continue;
+    }
+    plan.studies.push_back({file, stem, r.study.title, r.study.findings});
+    for (const Variation& v : r.study.variations) {
+      SweepJob j;
+      j.study = stem;
+      j.variation = v.name;
+      j.scene = v.scene;
+      j.overrides = v.overrides;
+      j.overrides.insert(j.overrides.end(), o.overrides.begin(), o.overrides.end());
+      j.dx = o.dx;
+      j.dir = o.studies.size() == 1 ? plan.out / v.name : plan.out / stem / v.name;
+      const ParseResult p = parseSceneFile(j.scene, j.overrides);
+      std::vector<SceneError> errors = p.errors;
+      std::optional<SceneSpec> spec = p.spec;
+      if (spec && j.dx > 0) spec = atResolution(*spec, j.dx);
+      if (spec) {
+        auto more = checkScene(*spec);
+        errors.insert(errors.end(), more.begin(), more.end());
+      }
+      if (print)
+        for (const auto& e : errors) std::fprintf(stderr, "%s/%s: %s\n", stem.c_str(), v.name.c_str(), e.format().c_str());
+      if (!errors.empty() || !spec) {
+        ++bad;
+        continue;
+      }
+      j.resolved = sceneIdentity(*spec);
+      const Derived d = derive(*spec);
+      j.cost = double(d.nx) * d.ny * spec->end_time / d.limits.smallest();
+      plan.jobs.push_back(std::move(j));
+    }
+  }
+  if (bad) {
+    if (print) std::fprintf(stderr, "rbcflow sweep: %d invalid stud%s or variation%s; nothing run\n", bad,
+                 bad == 1 ? "y" : "ies", bad == 1 ? "" : "s");
+    return std::nullopt;
+  }
+  // A variation that resolves to the same scene as an earlier one (the shared two-cell case of
+  // several studies) is run once; its folder is a link to the first one's.
+  std::map<std::string, int> first;
+  for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
+    auto [it, inserted] = first.emplace(plan.jobs[i].resolved, int(i));
+    if (!inserted) plan.jobs[i].same_as = it->second;
+  }
+  return plan;
+}
+
+// ---- run folders --------------------------------------------------------------------------
+
+FolderState inspectRunFolder(const fs::path& dir, const std::string& resolved) {
+  FolderState s;
+  std::error_code ec;
+  H5::Exception::dontPrint();
+  // A closed diagnostics file of this scene says how the run ended.
+  if (fs::is_regular_file(dir / "diagnostics.h5", ec)) {
+    try {
+      H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
+      if (sceneIdentity(rootText(f, "scene")) == resolved) {
+        s.status = rootText(f, "status");
+        if (s.status == "complete") s.kind = FolderState::Complete;
+        else if (s.status.rfind("diverged", 0) == 0) s.kind = FolderState::Failed;
+        if (s.kind != FolderState::Fresh) return s;
+      }
+    } catch (const H5::Exception&) {
+    }
+  }
+  // Otherwise a checkpoint of this scene is where it continues.
+  if (fs::is_regular_file(dir / "checkpoint.h5", ec)) {
+    try {
+      const Checkpoint c = readCheckpoint((dir / "checkpoint.h5").string());
+      if (sceneIdentity(c.scene) == resolved) {
+        s.kind = FolderState::Resumable;
+        s.status = c.status;
+        s.step = c.state.step;
+        s.t = c.state.t;
+      }
+    } catch (const std::exception&) {
+    }
+  }
+  return s;
+}
+
+json summariseRunFolder(const fs::path& dir) {
+  json j = json::object();
+  H5::Exception::dontPrint();
+  try {
+    H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
+    j["status"] = rootText(f, "status");
+    H5::DataSet ds = f.openDataSet("/global/step");
+    const hsize_t n = ds.getSpace().getSimpleExtentNpoints();
+    if (n > 0) {
+      std::vector<std::uint64_t> steps(n);
+      ds.read(steps.data(), H5::PredType::NATIVE_UINT64);
+      j["steps"] = steps.back();
+    }
+  } catch (const H5::Exception&) {
+    return j;
+  }
+  try {
+    const render::RunDiagnostics d = render::readRunDiagnostics(dir);
+    if (!d.t.empty()) j["t"] = d.t.back() * 1e-3;
+    j["cells"] = json::array();
+    for (std::size_t k = 0; k < d.cells.size(); ++k) {
+      const auto& c = d.cells[k];
+      if (c.di.empty()) continue;
+      j["cells"].push_back({{"index", k},
+                            {"role", c.role},
+                            {"di", c.di.back()},
+                            {"velocity_x", c.velocity_x.back() * 1e-3},
+                            {"centroid_x", c.centroid_x.back() * 1e-6},
+                            {"next_distance", c.next_distance.back() * 1e-6},
+                            {"dp", c.dp.back()}});
+    }
+  } catch (const std::exception& e) {
+    j["summary_error"] = e.what();
+  }
+  return j;
+}
+
+json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
+                 const std::atomic<bool>& stop,
+                 const std::function<void(double fraction)>& on_progress) {
+  std::error_code ec;
+  fs::create_directories(job.dir, ec);
+  const FolderState state = fresh ? FolderState{} : inspectRunFolder(job.dir, job.resolved);
+  RunOptions run;
+  run.out = job.dir.string();
+  run.threads = o.threads;
+  run.quiet = true;
+  run.stop = &stop;
+  run.checkpoint_seconds = o.checkpoint_seconds;
+  if (on_progress) run.on_progress = [&](double f, std::uint64_t) { on_progress(f); };
+  json r;
+  if (state.kind == FolderState::Resumable) {
+    run.restart = (job.dir / "checkpoint.h5").string();
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "resumed at step %llu (t = %.6g s)",
+                  static_cast<unsigned long long>(state.step), state.t);
+    r["start"] = buf;
+  } else {
+    // From the start: a checkpoint or journal left by another scene, or by a failed run that is
+    // retried, must not be continued.
+    fs::remove(job.dir / "checkpoint.h5", ec);
+    fs::remove(job.dir / "diagnostics.h5.ckpt", ec);
+    run.scene = job.scene;
+    run.overrides = job.overrides;
+    run.dx = job.dx;
+    r["start"] = "fresh";
+  }
+  const auto t0 = Clock::now();
+  int code;
+  try {
+    code = runCommand(run);
+  } catch (const std::exception& e) {
+    code = kExitFailure;
+    r["cause"] = e.what();
+  }
+  r["wall_seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  r["exit_code"] = code;
+  json s = summariseRunFolder(job.dir);
+  const std::string status = s.value("status", "");
+  r["status"] = code == kExitOk            ? "complete"
+                : code == kExitInterrupted ? "interrupted"
+                                           : "failed";
+  if (code != kExitOk && code != kExitInterrupted && !r.contains("cause"))
+    r["cause"] = !status.empty() && status != "running"
+                     ? status
+                     : "exit code " + std::to_string(code) + " (see the sweep's log)";
+  for (const char* k : {"steps", "t", "cells"})
+    if (s.contains(k)) r[k] = s[k];
+  return r;
+}
+
+// ---- the coordinator ----------------------------------------------------------------------
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onStopSignal(int) { g_stop.store(true); }
+
+// The record of one job in sweep.json, and what the coordinator knows of it.
+struct JobRecord {
+  std::string status = "pending";  // pending, running, complete, failed, interrupted, lost
+  json record = json::object();   // the last result, plus history
+  int worker = -1;                // the rank running it
+  double fraction = 0;
+  bool fresh = false;             // start it from scratch (--retry-failed)
+};
+
+class Coordinator {
+ public:
+  Coordinator(const SweepPlan& plan, const SweepOptions& o, SweepTransport* mpi)
+      : plan_(plan), o_(o), mpi_(mpi), jobs_(plan.jobs.size()),
+        tty_(isatty(fileno(stderr)) != 0), start_(Clock::now()) {}
+  ~Coordinator() {
+    if (local_thread_.joinable()) local_thread_.join();
+  }
+
+  int run() {
+    loadPrevious();
+    classify();
+    writeJson();
+    // The local worker: a thread of this process (rank 0 under mpirun).
+    workers_.push_back({0, hostName(), true});
+    if (mpi_)
+      for (int r = 1; r < mpi_->size(); ++r) workers_.push_back({r, "", false});
+    while (true) {
+      pollMessages();
+      pollLocal();
+      checkLostRanks();
+      if (g_stop) interruptRemote();
+      else assignWork();
+      printProgress(false);
+      if (allIdle() && (g_stop || nothingToAssign())) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (mpi_) {
+      std::vector<int> live;
+      for (const Worker& w : workers_)
+        if (w.rank != 0 && !w.lost) live.push_back(w.rank);
+      mpi_->stopAll(live);
+    }
+    printProgress(true);
+    writeJson();
+    return summary();
+  }
+
+ private:
+  struct Worker {
+    int rank;
+    std::string host;
+    bool ready;  // has said hello (remote) or is the local thread
+    int job = -1;
+    bool lost = false;
+    Clock::time_point last_heard = Clock::now();
+  };
+
+  // Failed runs recorded by an earlier sweep stay failed (its cause kept) unless --retry-failed.
+  void loadPrevious() {
+    std::ifstream f(plan_.out / "sweep.json");
+    if (!f) return;
+    json old;
+    try {
+      old = json::parse(f);
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "rbcflow sweep: %s is not JSON; starting its record anew\n",
+                   (plan_.out / "sweep.json").c_str());
+      return;
+    }
+    if (!old.contains("variations") || !old["variations"].is_array()) return;
+    for (const json& v : old["variations"]) {
+      if (!v.is_object()) continue;
+      for (std::size_t i = 0; i < jobs_.size(); ++i)
+        if (v.value("study", "") == plan_.jobs[i].study &&
+            v.value("variation", "") == plan_.jobs[i].variation)
+          jobs_[i].record = v;
+    }
+  }
+
+  // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
+  void classify() {
+    for (std::size_t i = 0; i < jobs_.size(); ++i) {
+      const SweepJob& j = plan_.jobs[i];
+      JobRecord& r = jobs_[i];
+      if (j.same_as >= 0) {
+        r.status = "same";
+        continue;
+      }
+      const FolderState s = inspectRunFolder(j.dir, j.resolved);
+      const bool failed_before = r.record.value("status", "") == "failed";
+      if (s.kind == FolderState::Complete) {
+        r.status = "complete";
+        if (!r.record.contains("cells")) mergeSummary(i);
+      } else if ((s.kind == FolderState::Failed || failed_before) && !o_.retry_failed) {
+        r.status = "failed";
+        if (s.kind == FolderState::Failed) r.record["cause"] = s.status;
+      } else {
+        r.status = "pending";
+        r.fresh = s.kind == FolderState::Failed || failed_before;
+      }
+    }
+    for (std::size_t i = 0; i < jobs_.size(); ++i) linkShared(i);
+  }
+
+  // A shared variation's folder is a relative link to the first one's.
+  void linkShared(std::size_t i) {
+    const SweepJob& j = plan_.jobs[i];
+    if (j.same_as < 0) return;
+    const fs::path target = plan_.jobs[std::size_t(j.same_as)].dir;
+    std::error_code ec;
+    if (fs::is_symlink(j.dir, ec)) return;
+    if (fs::exists(j.dir, ec)) {
+      std::fprintf(stderr, "rbcflow sweep: %s: is the same run as %s but already exists; left "
+                   "as it is\n", j.dir.c_str(), target.c_str());
+      return;
+    }
+    fs::create_directories(j.dir.parent_path(), ec);
+    fs::create_directory_symlink(fs::relative(target, j.dir.parent_path(), ec), j.dir, ec);
+  }
+
+  void mergeSummary(std::size_t i) {
+    const json s = summariseRunFolder(plan_.jobs[i].dir);
+    for (const char* k : {"steps", "t", "cells"})
+      if (s.contains(k)) jobs_[i].record[k] = s[k];
+  }
+
+  bool nothingToAssign() const {
+    for (const JobRecord& r : jobs_)
+      if (r.status == "pending") return false;
+    return true;
+  }
+  bool allIdle() const {
+    for (const Worker& w : workers_)
+      if (w.job >= 0) return false;
+    return true;
+  }
+
+  // The next job: the pending one with the largest expected cost.
+  int nextJob() const {
+    int best = -1;
+    for (std::size_t i = 0; i < jobs_.size(); ++i)
+      if (jobs_[i].status == "pending" &&
+          (best < 0 || plan_.jobs[i].cost > plan_.jobs[std::size_t(best)].cost))
+        best = int(i);
+    return best;
+  }
+
+  // Ctrl-C on rank 0: every busy rank stops its run as on Ctrl-C (checkpointed) and reports.
+  void interruptRemote() {
+    if (!mpi_ || interrupted_) return;
+    interrupted_ = true;
+    for (const Worker& w : workers_)
+      if (w.rank != 0 && w.job >= 0 && !w.lost) mpi_->interrupt(w.rank);
+  }
+  bool interrupted_ = false;
+
+  void assignWork() {
+    for (Worker& w : workers_) {
+      if (w.job >= 0 || !w.ready || w.lost) continue;
+      const int j = nextJob();
+      if (j < 0) return;
+      JobRecord& r = jobs_[std::size_t(j)];
+      r.status = "running";
+      r.worker = w.rank;
+      r.fraction = 0;
+      r.record["rank"] = w.rank;
+      r.record["host"] = w.host;
+      w.job = j;
+      const bool fresh = r.fresh;
+      r.fresh = false;
+      if (w.rank == 0) startLocal(j, fresh);
+      else mpi_->assign(w.rank, j, fresh);
+      writeJson();
+    }
+  }
+
+  // ---- the local worker thread
+  struct Local {
+    std::mutex m;
+    double fraction = 0;
+    bool done = false;
+    json result;
+  };
+  std::shared_ptr<Local> local_;
+  std::thread local_thread_;
+
+  void startLocal(int j, bool fresh) {
+    if (local_thread_.joinable()) local_thread_.join();
+    local_ = std::make_shared<Local>();
+    local_thread_ = std::thread([this, j, fresh, l = local_] {
+      json r = runSweepJob(plan_.jobs[std::size_t(j)], o_, fresh, g_stop, [l](double f) {
+        std::lock_guard<std::mutex> g(l->m);
+        l->fraction = f;
+      });
+      std::lock_guard<std::mutex> g(l->m);
+      l->result = std::move(r);
+      l->done = true;
+    });
+  }
+
+  void pollLocal() {
+    Worker& w = workers_[0];
+    if (w.job < 0 || !local_) return;
+    std::unique_lock<std::mutex> g(local_->m);
+    jobs_[std::size_t(w.job)].fraction = local_->fraction;
+    if (!local_->done) return;
+    json r = std::move(local_->result);
+    g.unlock();
+    local_thread_.join();
+    finish(w, std::move(r));
+  }
+
+  // ---- remote ranks
+  void pollMessages() {
+    if (!mpi_) return;
+    while (auto m = mpi_->poll()) {
+      Worker* w = nullptr;
+      for (Worker& x : workers_)
+        if (x.rank == m->rank) w = &x;
+      if (!w || w->lost) continue;  // a rank given up for lost stays out
+      w->last_heard = Clock::now();
+      if (m->kind == WorkerMessage::Hello) {
+        w->ready = true;
+        w->host = m->host;
+      } else if (m->kind == WorkerMessage::Progress && w->job >= 0) {
+        jobs_[std::size_t(w->job)].fraction = m->fraction;
+      } else if (m->kind == WorkerMessage::Result && w->job >= 0 && m->job == w->job) {
+        finish(*w, std::move(m->result));
+      }
+    }
+  }
+
+  // A rank that has not been heard of for rank_timeout seconds is lost: its run goes back to
+  // the queue and continues from its last checkpoint on the next free rank.
+  void checkLostRanks() {
+    for (Worker& w : workers_) {
+      if (w.rank == 0 || w.lost || w.job < 0) continue;
+      const double silent = std::chrono::duration<double>(Clock::now() - w.last_heard).count();
+      if (silent < o_.rank_timeout) continue;
+      w.lost = true;
+      JobRecord& r = jobs_[std::size_t(w.job)];
+      std::fprintf(stderr, "\nrbcflow sweep: rank %d (%s) silent for %.0f s: given up; %s/%s goes "
+                   "on from its checkpoint elsewhere\n", w.rank, w.host.c_str(), silent,
+                   plan_.jobs[std::size_t(w.job)].study.c_str(),
+                   plan_.jobs[std::size_t(w.job)].variation.c_str());
+      r.status = "pending";
+      r.record["lost_on"].push_back(w.host + " rank " + std::to_string(w.rank));
+      w.job = -1;
+      writeJson();
+    }
+  }
+
+  void finish(Worker& w, json result) {
+    JobRecord& r = jobs_[std::size_t(w.job)];
+    const SweepJob& job = plan_.jobs[std::size_t(w.job)];
+    r.status = result.value("status", "failed");
+    r.record["wall_seconds"] = r.record.value("wall_seconds", 0.0) + result.value("wall_seconds", 0.0);
+    r.record["cpu_seconds"] = r.record.value("cpu_seconds", 0.0) +
+                              result.value("wall_seconds", 0.0) * threadsOf(w);
+    r.record["starts"].push_back(result.value("start", "fresh"));
+    for (const char* k : {"steps", "t", "cells", "cause", "exit_code"})
+      if (result.contains(k)) r.record[k] = result[k];
+      else if (std::string(k) == "cause") r.record.erase(k);
+    r.worker = -1;
+    w.job = -1;
+    if (r.status == "failed" && !tty_)
+      std::fprintf(stderr, "rbcflow sweep: %s/%s failed: %s\n", job.study.c_str(),
+                   job.variation.c_str(), r.record.value("cause", "").c_str());
+    else if (r.status == "failed")
+      std::fprintf(stderr, "\r\033[Krbcflow sweep: %s/%s failed: %s\n", job.study.c_str(),
+                   job.variation.c_str(), r.record.value("cause", "").c_str());
+    writeJson();
+  }
+
+  int threadsOf(const Worker&) const {
+    return o_.threads > 0 ? o_.threads : int(std::thread::hardware_concurrency());
+  }
+
+  // ---- reporting
+  struct Counts {
+    int done = 0, running = 0, failed = 0, pending = 0;
+    double cost_done = 0, cost_left = 0;
+  };
+  Counts count() const {
+    Counts c;
+    for (std::size_t i = 0; i < jobs_.size(); ++i) {
+      const std::string& s = jobs_[i].status;
+      const double cost = plan_.jobs[i].cost;
+      if (s == "same") continue;
+      if (s == "complete") ++c.done;
+      else if (s == "running") {
+        ++c.running;
+        c.cost_done += cost * jobs_[i].fraction;
+        c.cost_left += cost * (1 - jobs_[i].fraction);
+      } else if (s == "failed") ++c.failed;
+      else {
+        ++c.pending;
+        c.cost_left += cost;
+      }
+      if (s == "complete" && ran_.count(i)) c.cost_done += cost;
+    }
+    return c;
+  }
+
+  void printProgress(bool final) {
+    const auto now = Clock::now();
+    if (!final && now - last_print_ < (tty_ ? std::chrono::milliseconds(500) : std::chrono::seconds(60)))
+      return;
+    last_print_ = now;
+    for (std::size_t i = 0; i < jobs_.size(); ++i)
+      if (jobs_[i].status == "running") ran_.insert(i);
+    const Counts c = count();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = c.cost_done > 0 ? elapsed * c.cost_left / c.cost_done : NAN;
+    std::string running;
+    for (std::size_t i = 0; i < jobs_.size(); ++i)
+      if (jobs_[i].status == "running") {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "%s%s %.0f%%", running.empty() ? "" : ", ",
+                      plan_.jobs[i].variation.c_str(), 100 * jobs_[i].fraction);
+        running += buf;
+      }
+    std::fprintf(stderr, "%ssweep: %d done, %d running%s%s%s, %d failed, %d to go, %s elapsed%s%s%s",
+                 tty_ ? "\r\033[K" : "", c.done, c.running, running.empty() ? "" : " (",
+                 running.c_str(), running.empty() ? "" : ")", c.failed, c.pending,
+                 formatDuration(elapsed).c_str(), final ? "" : ", ETA ",
+                 final ? "" : formatDuration(eta).c_str(), tty_ && !final ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+  // sweep.json: the sweep and one object per variation, written via a rename.
+  void writeJson() {
+    json j;
+    j["version"] = "rbcflow 0.1.0";
+    j["out"] = plan_.out.string();
+    j["updated"] = nowIso();
+    j["ranks"] = mpi_ ? mpi_->size() : 1;
+    j["threads_per_run"] = o_.threads;
+    j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - start_).count();
+    j["studies"] = json::array();
+    for (const SweepStudy& s : plan_.studies)
+      j["studies"].push_back({{"file", fs::absolute(s.file).lexically_normal().string()},
+                              {"name", s.stem},
+                              {"title", s.title},
+                              {"findings", s.findings}});
+    j["variations"] = json::array();
+    double cpu = 0;
+    for (std::size_t i = 0; i < jobs_.size(); ++i) {
+      const SweepJob& job = plan_.jobs[i];
+      json v = jobs_[i].record;
+      v["study"] = job.study;
+      v["variation"] = job.variation;
+      v["dir"] = fs::relative(job.dir, plan_.out).string();
+      v["scene"] = job.scene;
+      v["set"] = job.overrides;
+      if (job.dx > 0) v["dx"] = job.dx;
+      v["expected_cost"] = job.cost;
+      if (job.same_as >= 0) {
+        const SweepJob& first = plan_.jobs[std::size_t(job.same_as)];
+        v["same_as"] = first.study + "/" + first.variation;
+        v["status"] = jobs_[std::size_t(job.same_as)].status;
+      } else {
+        v["status"] = jobs_[i].status;
+        cpu += v.value("cpu_seconds", 0.0);
+      }
+      if (jobs_[i].status == "running") v["progress"] = jobs_[i].fraction;
+      j["variations"].push_back(std::move(v));
+    }
+    j["cpu_seconds"] = cpu;
+    try {
+      writeTextAtomically(plan_.out / "sweep.json", j.dump(2) + "\n");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rbcflow sweep: %s\n", e.what());
+    }
+  }
+
+  int summary() const {
+    const Counts c = count();
+    bool interrupted = g_stop.load();
+    for (const JobRecord& r : jobs_) interrupted = interrupted || r.status == "interrupted";
+    std::fprintf(stderr, "rbcflow sweep: %d complete, %d failed%s; %s\n", c.done, c.failed,
+                 interrupted ? ", interrupted (run it again to continue)" : "",
+                 (plan_.out / "sweep.json").c_str());
+    if (interrupted) return kExitInterrupted;
+    return c.failed ? kExitNumerical : kExitOk;
+  }
+
+  const SweepPlan& plan_;
+  const SweepOptions& o_;
+  SweepTransport* mpi_;
+  std::vector<JobRecord> jobs_;
+  std::vector<Worker> workers_;
+  std::set<std::size_t> ran_;  // jobs run in this sweep (their cost counts for the ETA)
+  bool tty_;
+  Clock::time_point start_, last_print_{};
+};
+
+}  // namespace
+
+// A worker rank: runs what rank 0 hands it until told to stop.
+int sweepWorker(const SweepPlan& plan, const SweepOptions& o, SweepTransport& mpi) {
+  mpi.hello(hostName());
+  while (auto task = mpi.nextTask(g_stop)) {
+    const SweepJob& job = plan.jobs[std::size_t(task->job)];
+    auto last = Clock::now();
+    json r = runSweepJob(job, o, task->fresh, g_stop, [&](double f) {
+      if (mpi.interruptRequested()) g_stop = true;
+      if (Clock::now() - last < std::chrono::seconds(2)) return;
+      last = Clock::now();
+      mpi.progress(task->job, f);
+    });
+    mpi.result(task->job, r);
+  }
+  return g_stop ? kExitInterrupted : kExitOk;
+}
+
+int sweepCommand(const SweepOptions& o) {
+  std::unique_ptr<SweepTransport> mpi = SweepTransport::fromEnvironment();
+  const bool coordinator = !mpi || mpi->rank() == 0;
+  // Only rank 0 prints the plan's errors: every rank reads the same files.
+  const std::optional<SweepPlan> plan = planSweep(o, coordinator);
+  if (!plan) return kExitBadInput;
+  if (o.check_only) {
+    if (coordinator)
+      std::fprintf(stderr, "rbcflow sweep: %zu variations of %zu stud%s are valid\n",
+                   plan->jobs.size(), plan->studies.size(), plan->studies.size() == 1 ? "y" : "ies");
+    return kExitOk;
+  }
+  std::error_code ec;
+  fs::create_directories(plan->out, ec);
+  if (ec) {
+    std::fprintf(stderr, "%s: cannot create output folder (%s)\n", plan->out.c_str(),
+                 ec.message().c_str());
+    return kExitFailure;
+  }
+  // SIGINT, SIGTERM (mpirun, scancel) and SIGHUP stop every run between two steps, checkpointed.
+  g_stop = false;
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) std::signal(s, onStopSignal);
+  if (!coordinator) return sweepWorker(*plan, o, *mpi);
+  Coordinator c(*plan, o, mpi.get());
+  return c.run();
+}
+
+}  // namespace rbcflow::app
