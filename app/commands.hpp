@@ -99,6 +99,13 @@ struct PlotOptions {
 // Exit 2 for a folder that does not exist, 1 for a missing or unreadable diagnostics.h5.
 int plotCommand(const PlotOptions& o);
 
+struct ReportOptions {
+  std::vector<std::string> dirs;  // sweep folders holding sweep.json
+  std::string out;                // the page; empty: DIRS[0]/report.html
+};
+// Exit 2 for a folder that is not a sweep's, 1 when the page cannot be written.
+int reportCommand(const ReportOptions& o);
+
 struct GuiOptions {
   std::string scene;
   std::vector<std::string> overrides;

@@ -1,5 +1,5 @@
 // rbcflow: the command line. Subcommands: run, check, validate, bench, keys, shape,
-// sweep, movie, render, plot, gui.
+// sweep, report, movie, render, plot, gui.
 #include <CLI/CLI.hpp>
 
 #include <cstdlib>
@@ -108,6 +108,15 @@ int main(int argc, char** argv) {
                       "(default 600)")
       ->check(CLI::Range(5.0, 86400.0));
 
+  ReportOptions report;
+  auto* c_report = cli.add_subcommand(
+      "report", "An HTML report of sweep folders: per study the paper-style figures, frames at the "
+                "paper's snapshot times, every finding of the paper checked, and the runs");
+  c_report->add_option("dir", report.dirs, "Sweep folders (holding sweep.json)")->required();
+  c_report->add_option("--out", report.out,
+                       "The page (default: DIR/report.html); figures go to <page>_files/, the "
+                       "findings also to <page>.json");
+
   MovieOptions movie;
   auto* c_movie = cli.add_subcommand("movie", "Encode a run's PNG frames into OUT/movie.mp4 (ffmpeg)");
   c_movie->add_option("outdir", movie.dir, "Output folder of a run")->required();
@@ -174,6 +183,7 @@ int main(int argc, char** argv) {
     if (*c_keys) return keysCommand();
     if (*c_shape) return shapeCommand(shape);
     if (*c_sweep) return sweepCommand(sweep);
+    if (*c_report) return reportCommand(report);
     if (*c_movie) return movieCommand(movie);
     if (*c_render) return renderCommand(rend);
     if (*c_plot) return plotCommand(plot);

@@ -159,6 +159,7 @@ RunDiagnostics readRunDiagnostics(const fs::path& run) {
       c.next_distance = readSeries(f, g + "next_distance", "m", 1e6);
       c.dp = readSeries(f, g + "dp", "Pa", 1);
       c.centroid_x = readSeries(f, g + "centroid_x", "m", 1e6);
+      c.inclination = readSeries(f, g + "inclination", "deg", 1);
       d.cells.push_back(std::move(c));
     }
     std::vector<double> x0;

@@ -22,6 +22,7 @@ struct RunDiagnostics {
     std::vector<double> next_distance;  // centre distance to the next cell [µm], 0: none
     std::vector<double> dp;             // ΔP across the cell [Pa]
     std::vector<double> centroid_x;     // centre x [µm]
+    std::vector<double> inclination;    // principal axis angle to +x [deg]
     std::string role;                   // single, leading, middle or trailing (cellRoles)
   };
   std::vector<Cell> cells;  // empty: the run has no cells

@@ -21,6 +21,8 @@ add_executable(rbcflow_tests
   test_shear.cpp
   test_simulation.cpp
   test_study.cpp
+  test_sweep.cpp
+  test_findings.cpp
   test_worker.cpp
 )
 target_link_libraries(rbcflow_tests PRIVATE rbcflow_app GTest::gtest_main)
@@ -30,6 +32,9 @@ target_compile_definitions(rbcflow_tests PRIVATE
   RBCFLOW_BINARY="$<TARGET_FILE:rbcflow>")
 if(RBCFLOW_GUI)
   target_compile_definitions(rbcflow_tests PRIVATE RBCFLOW_HAVE_GUI)
+endif()
+if(MPI_C_FOUND)
+  target_compile_definitions(rbcflow_tests PRIVATE RBCFLOW_HAVE_MPI)
 endif()
 add_dependencies(rbcflow_tests rbcflow)
 # One OpenMP thread per test: ctest -j2 runs two tests on the two cores, and two 2-thread teams

@@ -1,0 +1,274 @@
+// rbcflow sweep and rbcflow report end to end, on coarse studies (0.4 um, 20-60 us of the
+// paper's capillary): MPI ranks against one process bitwise, a killed sweep continued, failures
+// recorded, shared runs, and the report in a real headless browser.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <H5Cpp.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+const std::string kBin = RBCFLOW_BINARY;
+const std::string kScene = std::string(RBCFLOW_SOURCE_DIR) + "/assets/scenes/capillary_two_cells.toml";
+// Coarse and short: every run of a study takes a few seconds on one thread.
+const std::string kCoarse =
+    " --dx 0.4e-6 --set output.interval=2e-6 --set output.plots=false --threads 1";
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rbcflow_sweep_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+int sh(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A spacing study of three gaps (paper §3.3) on the shipped two-cell scene.
+fs::path spacingStudy(const fs::path& dir) {
+  const fs::path p = dir / "spacing.toml";
+  std::ofstream(p) << "title = \"coarse spacing\"\nfindings = \"3.3\"\nscene = \"" << kScene << "\"\n"
+                   << "[[variation]]\nname = \"l2_3um\"\nset = [\"cells[1].center=[6e-6, 4.8e-6]\"]\n"
+                   << "[[variation]]\nname = \"l2_5um\"\nset = [\"cells[1].center=[8e-6, 4.8e-6]\"]\n"
+                   << "[[variation]]\nname = \"l2_7um\"\nset = [\"cells[1].center=[10e-6, 4.8e-6]\"]\n";
+  return p;
+}
+
+json readJson(const fs::path& p) {
+  std::ifstream f(p);
+  return json::parse(f);
+}
+
+// Every dataset of an HDF5 file, by path, as raw bytes.
+std::map<std::string, std::string> datasets(const fs::path& file) {
+  std::map<std::string, std::string> out;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  if (f < 0) return out;
+  H5Ovisit(
+      f, H5_INDEX_NAME, H5_ITER_NATIVE,
+      [](hid_t root, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+        if (info->type != H5O_TYPE_DATASET) return 0;
+        const hid_t ds = H5Dopen2(root, name, H5P_DEFAULT);
+        const hid_t type = H5Dget_type(ds);
+        const hid_t space = H5Dget_space(ds);
+        const std::size_t bytes = H5Tget_size(type) * std::size_t(H5Sget_simple_extent_npoints(space));
+        std::string buf(bytes, '\0');
+        if (bytes) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
+        (*static_cast<std::map<std::string, std::string>*>(data))[name] = buf;
+        H5Sclose(space);
+        H5Tclose(type);
+        H5Dclose(ds);
+        return 0;
+      },
+      &out);
+  H5Fclose(f);
+  return out;
+}
+
+// The two run folders hold the same diagnostics and final checkpoint, dataset by dataset.
+void expectSameRun(const fs::path& a, const fs::path& b) {
+  for (const char* file : {"diagnostics.h5", "checkpoint.h5"}) {
+    const auto da = datasets(a / file), db = datasets(b / file);
+    ASSERT_FALSE(da.empty()) << a / file;
+    ASSERT_EQ(da.size(), db.size()) << a / file;
+    for (const auto& [name, bytes] : da) {
+      ASSERT_TRUE(db.count(name)) << b / file << ": no " << name;
+      EXPECT_TRUE(bytes == db.at(name)) << file << ": " << name << " differs between " << a << " and " << b;
+    }
+  }
+}
+
+std::string statusOf(const json& sweep, const std::string& variation) {
+  for (const json& v : sweep["variations"])
+    if (v["variation"] == variation) return v["status"];
+  return "";
+}
+
+}  // namespace
+
+// The "done when": the same sweep under mpirun with two ranks and in one process gives
+// bitwise the same datasets in every run folder, and the ranks share the work.
+TEST(Sweep, MpiRanksGiveTheSameRunsBitwiseAsOneProcess) {
+#ifndef RBCFLOW_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = scratch("mpi");
+  const fs::path study = spacingStudy(dir);
+  const std::string args = " sweep " + study.string() + kCoarse + " --set time.end=2e-5";
+  ASSERT_EQ(sh(kBin + args + " --out " + (dir / "serial").string() + " 2>" + (dir / "serial.log").string()), 0);
+  // Open MPI runs as root only when told so; --oversubscribe in case the machine has one core.
+  ASSERT_EQ(sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+               "-np 2 " + kBin + args + " --out " + (dir / "mpi").string() + " >" +
+               (dir / "mpi.log").string() + " 2>&1"), 0)
+      << "see " << dir / "mpi.log";
+  const json sweep = readJson(dir / "mpi" / "sweep.json");
+  EXPECT_EQ(sweep["ranks"], 2);
+  std::set<int> ranks;
+  for (const json& v : sweep["variations"]) {
+    EXPECT_EQ(v["status"], "complete") << v.dump();
+    ranks.insert(v["rank"].get<int>());
+    expectSameRun(dir / "serial" / v["dir"].get<std::string>(), dir / "mpi" / v["dir"].get<std::string>());
+  }
+  // Rank 0 runs one itself while it hands the others out: both ranks ran some.
+  EXPECT_EQ(ranks, (std::set<int>{0, 1}));
+#endif
+}
+
+// A sweep killed (SIGKILL) during its second run and started again skips the complete run,
+// continues the killed one from its checkpoint, and ends with the same data as a sweep that was
+// never stopped: no variation is run twice from the start, and no row is lost.
+TEST(Sweep, KilledSweepContinuesWithoutRunningAnyVariationTwiceFromTheStart) {
+  const fs::path dir = scratch("kill");
+  const fs::path study = spacingStudy(dir);
+  const std::string args = " sweep " + study.string() + kCoarse +
+                           " --set time.end=6e-5 --checkpoint-seconds 1 --out ";
+  // Runs go longest first; all three cost the same, so they go in study order.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen((dir / "k1.log").c_str(), "w", stderr)) _exit(126);
+    execl(kBin.c_str(), kBin.c_str(), "sweep", study.c_str(), "--dx", "0.4e-6", "--set",
+          "output.interval=2e-6", "--set", "output.plots=false", "--threads", "1", "--set",
+          "time.end=6e-5", "--checkpoint-seconds", "1", "--out", (dir / "k").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once the second run has written a checkpoint of its own.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  bool second_checkpointed = false;
+  while (std::chrono::steady_clock::now() < deadline && !second_checkpointed) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    int running = 0, with_checkpoint = 0;
+    for (const char* v : {"l2_3um", "l2_5um", "l2_7um"}) {
+      const fs::path d = dir / "k" / v;
+      if (fs::exists(d / "diagnostics.h5") || fs::exists(d / "diagnostics.h5.part")) ++running;
+      if (fs::exists(d / "checkpoint.h5") && !fs::exists(d / "diagnostics.h5")) ++with_checkpoint;
+    }
+    second_checkpointed = running >= 2 && with_checkpoint >= 1;
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(second_checkpointed) << "the sweep never reached its second run's checkpoint";
+
+  ASSERT_EQ(sh(kBin + args + (dir / "k").string() + " 2>" + (dir / "k2.log").string()), 0);
+  ASSERT_EQ(sh(kBin + args + (dir / "whole").string() + " 2>" + (dir / "whole.log").string()), 0);
+  const json sweep = readJson(dir / "k" / "sweep.json");
+  int resumed = 0;
+  for (const json& v : sweep["variations"]) {
+    EXPECT_EQ(v["status"], "complete") << v.dump();
+    int fresh = 0;
+    for (const json& s : v["starts"]) {
+      fresh += s == "fresh";
+      resumed += s.get<std::string>().rfind("resumed at step", 0) == 0;
+    }
+    EXPECT_LE(fresh, 1) << v.dump();
+    expectSameRun(dir / "k" / v["dir"].get<std::string>(), dir / "whole" / v["dir"].get<std::string>());
+  }
+  EXPECT_EQ(resumed, 1) << sweep.dump(1);
+}
+
+// A variation that fails is recorded with its cause, left alone on a rerun, and run again from
+// the start only with --retry-failed.
+TEST(Sweep, FailedVariationIsRecordedAndRetriedOnlyOnRequest) {
+  const fs::path dir = scratch("failed");
+  const fs::path study = dir / "s.toml";
+  std::ofstream(study) << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"ok\"\n"
+                       << "[[variation]]\nname = \"bad\"\n"
+                       << "set = [\"health.max_density_deviation=1e-9\"]\n";
+  const std::string cmd = kBin + " sweep " + study.string() + kCoarse + " --set time.end=1e-5 --out " +
+                          (dir / "out").string() + " 2>>" + (dir / "log").string();
+  EXPECT_EQ(sh(cmd), 3);  // a numerical failure in a variation: the sweep's exit code says so
+  json sweep = readJson(dir / "out" / "sweep.json");
+  ASSERT_EQ(statusOf(sweep, "bad"), "failed");
+  ASSERT_EQ(statusOf(sweep, "ok"), "complete");
+  const json bad = sweep["variations"][1];
+  EXPECT_NE(bad["cause"].get<std::string>().find("diverged"), std::string::npos) << bad.dump();
+  EXPECT_EQ(bad["starts"].size(), 1u);
+
+  EXPECT_EQ(sh(cmd), 3);
+  sweep = readJson(dir / "out" / "sweep.json");
+  EXPECT_EQ(sweep["variations"][1]["starts"].size(), 1u) << "a failed variation ran again";
+  EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "a complete variation ran again";
+
+  EXPECT_EQ(sh(cmd + " --retry-failed"), 3);
+  sweep = readJson(dir / "out" / "sweep.json");
+  ASSERT_EQ(sweep["variations"][1]["starts"].size(), 2u);
+  EXPECT_EQ(sweep["variations"][1]["starts"][1], "fresh");
+}
+
+// Two studies whose variations resolve to the same scene run it once; the second folder links
+// to the first.
+TEST(Sweep, VariationsOfTheSameSceneRunOnce) {
+  const fs::path dir = scratch("shared");
+  for (const char* name : {"a", "b"})
+    std::ofstream(dir / (std::string(name) + ".toml"))
+        << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"base_" << name << "\"\n"
+        << "set = [\"cells[1].bending_stiffness=5e-10\"]\n";  // the shipped value
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "a.toml").string() + " " + (dir / "b.toml").string() + kCoarse +
+               " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>" + (dir / "log").string()), 0);
+  const json sweep = readJson(dir / "out" / "sweep.json");
+  ASSERT_EQ(sweep["variations"].size(), 2u);
+  EXPECT_EQ(sweep["variations"][1]["same_as"], "a/base_a");
+  EXPECT_EQ(sweep["variations"][1]["status"], "complete");
+  EXPECT_TRUE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
+}
+
+// The report of a coarse sweep opens from disk in headless Chromium: the page loads, every image
+// decodes, and the findings table has one row per finding of the study.
+TEST(Report, OpensInAHeadlessBrowserWithEveryImageAndFinding) {
+  const fs::path dir = scratch("report");
+  const fs::path study = spacingStudy(dir);
+  ASSERT_EQ(sh(kBin + " sweep " + study.string() +
+               " --dx 0.4e-6 --set output.interval=4e-6 --threads 1 --set time.end=2e-5 --out " +
+               (dir / "out").string() + " 2>" + (dir / "sweep.log").string()), 0);
+  ASSERT_EQ(sh(kBin + " report " + (dir / "out").string() + " --out " + (dir / "page" / "r.html").string() +
+               " 2>" + (dir / "report.log").string()), 0);
+  const json findings = readJson(dir / "page" / "r.json");
+  ASSERT_EQ(findings["studies"].size(), 1u);
+  const std::size_t n = findings["studies"][0]["findings"].size();
+  EXPECT_EQ(n, 8u);  // §3.3 a-h
+
+  // The flags of a closed network (no background connections) and a fresh profile.
+  const std::string chromium =
+      "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--user-data-dir=" + (dir / "profile").string() + " --virtual-time-budget=10000 ";
+  const fs::path dom = dir / "dom.html";
+  ASSERT_EQ(sh(chromium + "--dump-dom file://" + (dir / "page" / "r.html").string() + " >" +
+               dom.string() + " 2>" + (dir / "chromium.log").string()), 0) << "see " << dir / "chromium.log";
+  std::ifstream f(dom);
+  const std::string html((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(html, m, std::regex("data-images=\"(\\d+)/(\\d+)\"")))
+      << "the page's load handler did not run: " << dom;
+  EXPECT_EQ(m[1], m[2]) << "images that did not load";
+  EXPECT_GE(std::stoi(m[2]), 4 + 6);  // four plots and six frames
+  std::size_t rows = 0;
+  for (std::size_t p = html.find("<tr class=\"finding\">"); p != std::string::npos;
+       p = html.find("<tr class=\"finding\">", p + 1))
+    ++rows;
+  EXPECT_EQ(rows, n);
+  // And a screenshot of it, as a reader would see it.
+  ASSERT_EQ(sh(chromium + "--window-size=1200,2000 --screenshot=" + (dir / "page.png").string() +
+               " file://" + (dir / "page" / "r.html").string() + " >/dev/null 2>&1"), 0);
+  EXPECT_GT(fs::file_size(dir / "page.png"), 10000u);
+}
