@@ -202,6 +202,52 @@ TEST(Cli, RestartAfterCtrlCGivesTheUninterruptedRunBitwise) {
     EXPECT_EQ(text(e.path()), text(cut / "vtk" / e.path().filename())) << e.path();
 }
 
+// SIGTERM (a batch system's stop, mpirun) and SIGHUP (a closed terminal) stop a run as Ctrl-C
+// does: files closed and valid, checkpoint written, exit 130.
+TEST(Cli, SigtermAndSighupStopARunLikeCtrlC) {
+  for (int sig : {SIGTERM, SIGHUP}) {
+    const fs::path cut = scratch("signal_" + std::to_string(sig));
+    const pid_t pid = start({"run", kScenes + "poiseuille.toml", "--set", "time.end=1.2", "--out",
+                             cut.string()}, scratch("signal_log") / "log");
+    for (int k = 0; k < 400 && !fs::exists(cut / "series.pvd"); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    kill(pid, sig);
+    ASSERT_EQ(exitCode(pid), 130) << "signal " << sig;
+    EXPECT_EQ(rootAttribute(cut / "checkpoint.h5", "status"), "interrupted");
+    EXPECT_EQ(rootAttribute(cut / "diagnostics.h5", "status").rfind("interrupted at", 0), 0u);
+    EXPECT_FALSE(fs::exists(cut / "diagnostics.h5.part"));
+  }
+}
+
+// After SIGKILL nothing is closed: the diagnostics journal written with each checkpoint keeps
+// every row before it, so the restart from that checkpoint ends with every row of a run that was
+// never stopped, bitwise.
+TEST(Cli, RestartAfterSigkillKeepsEveryRowBeforeTheCheckpoint) {
+  const fs::path whole = scratch("kill_whole"), cut = scratch("kill_cut");
+  const std::string scene = kScenes + "poiseuille.toml";
+  const std::vector<std::string> set = {"--set", "time.end=1.2", "--set", "output.checkpoint_interval=100"};
+  std::string set_args;
+  for (const std::string& a : set) set_args += " " + a;
+  ASSERT_EQ(run("run " + scene + set_args + " --out " + whole.string()), 0);
+
+  std::vector<std::string> args = {"run", scene, "--out", cut.string()};
+  args.insert(args.end(), set.begin(), set.end());
+  const pid_t pid = start(args, scratch("kill_log") / "log");
+  for (int k = 0; k < 2000 && !fs::exists(cut / "checkpoint.h5"); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGKILL);
+  ASSERT_EQ(exitCode(pid), -1) << "the run ended before it was killed";
+  ASSERT_FALSE(fs::exists(cut / "diagnostics.h5"));  // never closed
+  ASSERT_TRUE(fs::exists(cut / "diagnostics.h5.ckpt"));
+  ASSERT_EQ(run("run --restart " + (cut / "checkpoint.h5").string()), 0);
+
+  for (const char* d : {"/global/step", "/global/t", "/global/kinetic_energy", "/global/flow_rate"})
+    EXPECT_EQ(datasetBytes(whole / "diagnostics.h5", d), datasetBytes(cut / "diagnostics.h5", d)) << d;
+  EXPECT_EQ(text(whole / "series.pvd"), text(cut / "series.pvd"));
+  EXPECT_FALSE(fs::exists(cut / "diagnostics.h5.ckpt"));  // a closed run needs no journal
+}
+
 // Output issue item 3: --restart refuses what is not a checkpoint, before writing anything.
 TEST(Cli, RestartFromADamagedCheckpointExitsTwoWithTheReason) {
   const fs::path dir = scratch("restart_bad");

@@ -41,6 +41,20 @@ TEST(Study, ShippedStudiesHaveOnlyValidVariations) {
   EXPECT_GE(variations, 30u);
 }
 
+// The findings key names one of the paper's sections the report knows; anything else is refused
+// with the list.
+TEST(Study, FindingsNameASectionOfThePaper) {
+  const StudyResult ok = parseStudyFile(
+      writeStudy("findings_ok", "findings = \"3.3\"\nscene = \"a.toml\"\n[[variation]]\nname = \"x\"\n").string());
+  ASSERT_TRUE(ok.ok()) << ok.errors[0].format();
+  EXPECT_EQ(ok.study.findings, "3.3");
+  const fs::path bad = writeStudy("findings_bad", "findings = \"3.9\"\nscene = \"a.toml\"\n[[variation]]\nname = \"x\"\n");
+  const StudyResult r = parseStudyFile(bad.string());
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].format().rfind(bad.string() + ":1:", 0), 0u) << r.errors[0].format();
+  EXPECT_NE(r.errors[0].reason.find("\"3.6\""), std::string::npos) << r.errors[0].reason;
+}
+
 TEST(Study, VariationsInheritTheSceneAndResolveItAgainstTheStudyFolder) {
   const fs::path p = writeStudy("inherit", "scene = \"scenes/a.toml\"\n[[variation]]\nname = \"x\"\n"
                                             "set = [\"time.end=1\"]\n[[variation]]\nname = \"y\"\n"
@@ -60,7 +74,7 @@ TEST(Study, ErrorsNameTheFileLineAndKey) {
   const StudyResult r = parseStudyFile(p.string());
   ASSERT_EQ(r.errors.size(), 3u);
   EXPECT_EQ(r.errors[0].format(), p.string() + ":2:1: colour: unknown key; a study has title, "
-                                               "scene and [[variation]] blocks");
+                                               "scene, findings and [[variation]] blocks");
   EXPECT_EQ(r.errors[1].key, "variation[1].set");
   EXPECT_EQ(r.errors[2].reason, "duplicate name 'x'");
 }

@@ -133,6 +133,74 @@ TEST(Sweep, MpiRanksGiveTheSameRunsBitwiseAsOneProcess) {
 #endif
 }
 
+// The pid of the process of MPI rank `rank` whose command line mentions `needle`, or -1.
+pid_t rankPid(const std::string& needle, int rank) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream cmd(e.path() / "cmdline"), env(e.path() / "environ");
+    const std::string c((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+    const std::string v((std::istreambuf_iterator<char>(env)), std::istreambuf_iterator<char>());
+    if (c.find(needle) != std::string::npos && c.find("mpirun") == std::string::npos &&
+        v.find("OMPI_COMM_WORLD_RANK=" + std::to_string(rank) + '\0') != std::string::npos)
+      return pid_t(std::stoi(name));
+  }
+  return -1;
+}
+
+// Killing one rank (SIGKILL) under mpirun --enable-recovery loses only its current run back to
+// its last checkpoint: rank 0 gives the silent rank up, the run continues on another rank from
+// that checkpoint, and the rest of the sweep finishes.
+TEST(Sweep, KilledRankLosesOnlyItsRunSinceItsLastCheckpoint) {
+#ifndef RBCFLOW_HAVE_MPI
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path dir = scratch("rank");
+  const fs::path study = spacingStudy(dir);
+  const fs::path log = dir / "log";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd =
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec mpirun --enable-recovery "
+        "--oversubscribe -np 3 " + kBin + " sweep " + study.string() + kCoarse +
+        " --set time.end=6e-5 --checkpoint-seconds 1 --rank-timeout 5 --out " +
+        (dir / "out").string() + " >" + log.string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Rank 2's run: the one whose folder gets a checkpoint while sweep.json says rank 2 runs it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  std::string victim;
+  while (std::chrono::steady_clock::now() < deadline && victim.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    try {
+      const json sweep = readJson(dir / "out" / "sweep.json");
+      for (const json& v : sweep["variations"])
+        if (v["status"] == "running" && v.value("rank", -1) == 2 &&
+            fs::exists(dir / "out" / v["dir"].get<std::string>() / "checkpoint.h5"))
+          victim = v["variation"];
+    } catch (const std::exception&) {  // not written yet, or being replaced
+    }
+  }
+  ASSERT_FALSE(victim.empty()) << "rank 2 never checkpointed a run; see " << log;
+  const pid_t rank2 = rankPid(study.string(), 2);
+  ASSERT_GT(rank2, 0);
+  kill(rank2, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "see " << log;
+  const json sweep = readJson(dir / "out" / "sweep.json");
+  for (const json& v : sweep["variations"]) {
+    EXPECT_EQ(v["status"], "complete") << v.dump();
+    if (v["variation"] != victim) continue;
+    EXPECT_EQ(v["lost_on"].size(), 1u) << v.dump();
+    ASSERT_EQ(v["starts"].size(), 1u) << v.dump();
+    EXPECT_EQ(v["starts"][0].get<std::string>().rfind("resumed at step", 0), 0u) << v.dump();
+    EXPECT_NE(v["rank"], 2);
+  }
+#endif
+}
+
 // A sweep killed (SIGKILL) during its second run and started again skips the complete run,
 // continues the killed one from its checkpoint, and ends with the same data as a sweep that was
 // never stopped: no variation is run twice from the start, and no row is lost.
