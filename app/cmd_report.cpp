@@ -42,11 +42,7 @@ std::string esc(const std::string& s) {
   return o;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(const char* f, double v) { return formatf(f, v); }
 
 // A path as the page links it: relative to the page's folder, '/'-separated, each part escaped.
 std::string href(const fs::path& target, const fs::path& page_dir) {

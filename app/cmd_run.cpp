@@ -1,8 +1,10 @@
 // rbcflow run / check / keys: scene files in, a run's output folder out.
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -46,14 +48,26 @@ struct StopSignals {
   }
 };
 
-// Check a parsed scene, printing every error; empty optional on bad input.
+}  // namespace
+
+void printErrors(const std::vector<SceneError>& errors, const std::string& prefix) {
+  const std::size_t shown = std::min(errors.size(), kMaxErrorsShown);
+  for (std::size_t i = 0; i < shown; ++i)
+    std::fprintf(stderr, "%s%s\n", prefix.c_str(), errors[i].format().c_str());
+  if (errors.size() > shown)
+    std::fprintf(stderr, "%s... and %zu more\n", prefix.c_str(), errors.size() - shown);
+}
+
+namespace {
+
+// Check a parsed scene, printing its errors; empty optional on bad input.
 std::optional<SceneSpec> checked(ParseResult r, const std::string& source) {
   std::vector<SceneError> errors = r.errors;
   if (r.spec) {
     auto more = checkScene(*r.spec);
     errors.insert(errors.end(), more.begin(), more.end());
   }
-  for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+  printErrors(errors);
   if (!errors.empty()) {
     std::fprintf(stderr, "rbcflow: %zu error%s in %s\n", errors.size(),
                  errors.size() == 1 ? "" : "s", source.c_str());
@@ -122,8 +136,12 @@ void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool
 }
 
 // The index of the first output row after time t: rows are at k * interval, k = 0, 1, ...
+// Computed, then corrected by at most a row each way for rounding; checkScene bounds the rows
+// and a restart's t by the end time, so t / interval is at most kMaxRows.
 std::uint64_t nextRow(double t, double interval) {
-  std::uint64_t k = 1;
+  const double q = std::floor(t / interval);
+  std::uint64_t k = q > 0 ? std::uint64_t(std::min(q, 1e15)) + 1 : 1;
+  while (k > 1 && double(k - 1) * interval > t) --k;
   while (double(k) * interval <= t) ++k;
   return k;
 }
@@ -181,6 +199,13 @@ int runCommand(const RunOptions& o) {
       restoreCheckpoint(sim, *ckpt, o.restart);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rbcflow: %s\n", e.what());
+      return kExitBadInput;
+    }
+    // A restart runs forward: an end before the checkpoint's time has nothing to run.
+    if (spec->end_time < sim.time()) {
+      std::fprintf(stderr, "rbcflow: %s: time.end = %g s is before the checkpoint's t = %g s; "
+                   "--set time.end=... to a later time to run it further\n", o.restart.c_str(),
+                   spec->end_time, sim.time());
       return kExitBadInput;
     }
   }

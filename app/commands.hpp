@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "solver/membrane.hpp"
+#include "solver/scene_error.hpp"
 #include "solver/scene_spec.hpp"
 
 namespace rbcflow::app {
@@ -18,6 +19,13 @@ constexpr int kExitFailure = 1;      // I/O or other runtime error
 constexpr int kExitBadInput = 2;     // the scene or the command line is wrong
 constexpr int kExitNumerical = 3;    // the run diverged (health watchdog)
 constexpr int kExitInterrupted = 130;  // Ctrl-C: stopped cleanly, files closed
+
+// The most OpenMP threads --threads and OMP_NUM_THREADS may ask for.
+constexpr int kMaxThreads = 256;
+
+// Print scene errors, at most kMaxErrorsShown of them, then "... and N more".
+constexpr std::size_t kMaxErrorsShown = 50;
+void printErrors(const std::vector<SceneError>& errors, const std::string& prefix = "");
 
 // A scene file with --set overrides, parsed and checked; every error is printed (file, line, key)
 // and nothing returned.

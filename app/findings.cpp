@@ -24,17 +24,19 @@ const char* verdictName(Finding::Verdict v) {
   return "?";
 }
 
+std::string formatf(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
 namespace {
 
 using Cell = render::RunDiagnostics::Cell;
 using Series = std::vector<double> Cell::*;
 using Verdict = Finding::Verdict;
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+std::string fmt(const char* f, double v) { return formatf(f, v); }
 
 // The value of a cell's series at time t [ms], linear between rows; NaN past the run's end.
 double at(const StudyRun& r, std::size_t cell, Series s, double t) {
@@ -73,11 +75,20 @@ int roleIndex(const StudyRun& r, const std::string& role) {
 
 double endTime(const StudyRun& r) { return r.diag->t.back(); }
 
+// Where a section's findings go, and what decides nothing: runs that stop before the paper's
+// time `paper` [ms] (t < paper), and, for a trend over a study's variations, runs missing.
+struct Sink {
+  std::vector<Finding>& out;
+  double t = INFINITY, paper = 0;  // the evaluation time and the paper's [ms]
+  std::size_t usable = 0, total = 0;
+};
+
 // A finding built up by a check: not run until decided.
 struct Check {
+  Sink& sink;
   std::vector<Finding>& out;
   Finding f;
-  Check(std::vector<Finding>& o, std::string id, std::string claim, std::string rule) : out(o) {
+  Check(Sink& k, std::string id, std::string claim, std::string rule) : sink(k), out(k.out) {
     f.id = std::move(id);
     f.claim = std::move(claim);
     f.rule = std::move(rule);
@@ -85,37 +96,30 @@ struct Check {
   void notRun(const std::string& why) {
     f.verdict = Verdict::NotRun;
     f.numbers = why;
+    if (sink.usable < sink.total)
+      f.numbers = std::to_string(sink.usable) + " of " + std::to_string(sink.total) +
+                  " runs complete; " + f.numbers;
     out.push_back(f);
   }
-  void decide(bool pass, const std::string& numbers) {
-    // A NaN anywhere in the decision makes the comparisons false: report it as not run.
+  // Decided at the sink's time, or at `t` for a finding of its own time `paper` [ms]: runs that
+  // stop before the paper's time show their numbers but decide nothing (a coarse run checks the
+  // machinery, not the paper), and a trend with variations missing is not a trend.
+  void decide(bool pass, const std::string& numbers, double t = NAN, double paper = NAN) {
+    if (std::isnan(t)) t = sink.t, paper = sink.paper;
     f.verdict = pass ? Verdict::Pass : Verdict::Fail;
     f.numbers = numbers;
+    if (t + 1e-9 < paper) f.verdict = Verdict::NotRun;
+    if (sink.usable < sink.total) {
+      f.verdict = Verdict::NotRun;
+      f.numbers = std::to_string(sink.usable) + " of " + std::to_string(sink.total) +
+                  " runs complete; " + f.numbers;
+    }
+    // A NaN in the decision makes the comparisons false: it is not run, not a failure.
     if (numbers.find("nan") != std::string::npos) f.verdict = Verdict::NotRun;
     out.push_back(f);
   }
 };
 
-// The usable runs of a study keyed by a number read off their scene, in increasing key.
-struct Keyed {
-  double key;
-  const StudyRun* run;
-};
-std::vector<Keyed> keyed(const std::vector<StudyRun>& runs,
-                         const std::function<double(const StudyRun&)>& key) {
-  std::vector<Keyed> k;
-  for (const StudyRun& r : runs)
-    if (r.usable()) k.push_back({key(r), &r});
-  std::sort(k.begin(), k.end(), [](const Keyed& a, const Keyed& b) { return a.key < b.key; });
-  return k;
-}
-
-// The paper's time, or the shortest run's end when that comes first [ms].
-double evalTime(const std::vector<Keyed>& k, double paper) {
-  double t = paper;
-  for (const Keyed& x : k) t = std::min(t, endTime(*x.run));
-  return t;
-}
 std::string atTime(double t, double paper) {
   return t + 1e-9 >= paper ? fmt("at %.2g ms", t) : fmt("at %.3g ms (the runs' end; the paper's ", t) + fmt("%.2g ms not reached)", paper);
 }
@@ -159,11 +163,13 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
   const StudyRun* two = by_n.count(2) ? by_n[2] : nullptr;
   const StudyRun* three = by_n.count(3) ? by_n[3] : nullptr;
   const double paper = 0.4;
+  // Each finding names the runs it needs; the others may be missing.
+  Sink sink{out, INFINITY, paper};
 
   // §3.1: the orderings at every row from 0.1 ms.
   auto ordering = [&](const char* id, const char* claim, Series s, const char* what,
                       std::array<const char*, 3> order, const char* f) {
-    Check c(out, id, claim,
+    Check c(sink, id, claim,
             std::string("at every output time from 0.1 ms (a quarter of a shorter run) to the end, ") + order[0] + " > " +
                 order[1] + " > " + order[2] + "; the numbers give the smallest margins");
     if (!one || !two) return c.notRun("needs the one-cell and the two-cell runs");
@@ -173,14 +179,18 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
         {"leading", [&](double t) { return at(*two, std::size_t(lead), s, t); }},
         {"trailing", [&](double t) { return at(*two, std::size_t(trail), s, t); }},
         {"single", [&](double t) { return at(*one, 0, s, t); }}};
+    // std::min skips a NaN: a row that is not finite makes the margin NaN instead.
     double m01 = INFINITY, m12 = INFINITY;
     for (double t : two->diag->t) {
       if (t < developedFrom(t_end) - 1e-9 || t > t_end + 1e-9) continue;
-      m01 = std::min(m01, val[order[0]](t) - val[order[1]](t));
-      m12 = std::min(m12, val[order[1]](t) - val[order[2]](t));
+      const double a = val[order[0]](t) - val[order[1]](t), b = val[order[1]](t) - val[order[2]](t);
+      m01 = std::isfinite(a) ? std::min(m01, a) : NAN;
+      m12 = std::isfinite(b) ? std::min(m12, b) : NAN;
+      if (std::isnan(m01) || std::isnan(m12)) break;
     }
-    if (!std::isfinite(m01)) return c.notRun("the runs have no rows");
+    if (m01 == INFINITY) return c.notRun("the runs have no rows");
     const double te = std::min(paper, t_end);
+    sink.t = t_end;
     c.decide(m01 > 0 && m12 > 0,
              std::string(what) + " " + atTime(te, paper) + ": " + order[0] + " " +
                  fmt(f, val[order[0]](te)) + ", " + order[1] + " " + fmt(f, val[order[1]](te)) +
@@ -197,8 +207,9 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
   // §3.2: three cells against two and one.
   const double te = std::min({paper, one ? endTime(*one) : paper, two ? endTime(*two) : paper,
                               three ? endTime(*three) : paper});
+  sink.t = te;
   {
-    Check c(out, "§3.2 a", "With three cells the trailing cell's DI falls further than with two",
+    Check c(sink, "§3.2 a", "With three cells the trailing cell's DI falls further than with two",
             "DI of the trailing cell: three cells < two cells < one cell");
     if (!one || !two || !three) c.notRun("needs the one-, two- and three-cell runs");
     else {
@@ -210,7 +221,7 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
     }
   }
   {
-    Check c(out, "§3.2 b", "The middle of three cells takes a DI between its neighbours', very "
+    Check c(sink, "§3.2 b", "The middle of three cells takes a DI between its neighbours', very "
             "close to the single cell's",
             "trailing < middle < leading, and |middle − single| is smaller than both "
             "|leading − single| and |trailing − single|");
@@ -228,7 +239,7 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
     }
   }
   {
-    Check c(out, "§3.2 c", "The cells' mean velocity falls as the number of cells rises; the "
+    Check c(sink, "§3.2 c", "The cells' mean velocity falls as the number of cells rises; the "
             "trailing cell of three is the slowest of all",
             "mean over the cells of the velocity averaged from 0.1 ms: 1 > 2 > 3 cells; and the "
             "trailing cell of three has the lowest such velocity of all cells");
@@ -256,7 +267,7 @@ void numberOfCells(const std::vector<StudyRun>& runs, std::vector<Finding>& out)
     }
   }
   {
-    Check c(out, "§3.2 d", "The leading cell of three deforms slightly less than the leading "
+    Check c(sink, "§3.2 d", "The leading cell of three deforms slightly less than the leading "
             "cell of two (it is slower)", "leading DI: three cells < two cells");
     if (!two || !three) c.notRun("needs the two- and three-cell runs");
     else {
@@ -307,11 +318,12 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     return std::round(r.diag->cells[t].next_distance.front() * 10) / 10;
   });
   const double paper = 0.4, te = pairsTime(p, paper);
+  Sink sink{out, te, paper, p.size(), runs.size()};
   std::vector<std::string> labels;
   for (const Pair& x : p) labels.push_back("l2 = " + fmt("%g", x.key) + " µm");
   const bool enough = p.size() >= 3;
   {
-    Check c(out, "§3.3 a", "The closer the cells start, the more their DIs differ",
+    Check c(sink, "§3.3 a", "The closer the cells start, the more their DIs differ",
             "|DI leading − DI trailing| falls strictly as l2 rises");
     if (!enough) c.notRun("needs at least three two-cell runs with different l2");
     else {
@@ -322,7 +334,7 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.3 b", "At l2 = 3 µm the leading cell deforms most and the trailing cell "
+    Check c(sink, "§3.3 b", "At l2 = 3 µm the leading cell deforms most and the trailing cell "
             "least of all gaps", "leading DI largest and trailing DI smallest at the smallest l2");
     if (!enough) c.notRun("needs at least three two-cell runs with different l2");
     else {
@@ -337,31 +349,33 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
                    chain(dt, labels));
     }
   }
-  // The paper's numbers for the gap, read off its Fig. 15 to the nearest 0.5 µm.
-  const char* gap_rule = "within ±0.5 µm: the paper states these gaps to the nearest 0.5 µm";
+  // The paper's numbers for the gap, stated to the nearest 0.5 µm: the value it read lies within
+  // ±0.25 µm of them.
+  const char* gap_rule = "within ±0.25 µm of the paper's value, which it states to the nearest "
+                         "0.5 µm; the gap must grow";
   auto gapAt = [&](const Pair& x, double t) { return at(*x.run, x.trail, &Cell::next_distance, t); };
   {
-    Check c(out, "§3.3 c", "From l2 = 3 µm the gap grows to about 4.5 µm by 0.4 ms", gap_rule);
+    Check c(sink, "§3.3 c", "From l2 = 3 µm the gap grows to about 4.5 µm by 0.4 ms", gap_rule);
     const Pair* x = keyNear(p, 3.0);
     if (!x) c.notRun("needs the l2 = 3 µm run");
     else if (endTime(*x->run) + 1e-9 < paper) c.notRun(fmt("the run ends at %.3g ms, before 0.4 ms", endTime(*x->run)));
     else {
       const double g = gapAt(*x, paper);
-      c.decide(std::abs(g - 4.5) <= 0.5, "gap at 0.4 ms: " + fmt("%.2f µm", g) + " (paper ≈ 4.5)");
+      c.decide(std::abs(g - 4.5) <= 0.25, "gap at 0.4 ms: " + fmt("%.2f µm", g) + " (paper ≈ 4.5)");
     }
   }
   {
-    Check c(out, "§3.3 d", "From l2 = 7 µm the gap grows by only about 0.5 µm by 0.4 ms", gap_rule);
+    Check c(sink, "§3.3 d", "From l2 = 7 µm the gap grows by only about 0.5 µm by 0.4 ms", gap_rule);
     const Pair* x = keyNear(p, 7.0);
     if (!x) c.notRun("needs the l2 = 7 µm run");
     else if (endTime(*x->run) + 1e-9 < paper) c.notRun(fmt("the run ends at %.3g ms, before 0.4 ms", endTime(*x->run)));
     else {
       const double g = gapAt(*x, paper) - gapAt(*x, 0);
-      c.decide(std::abs(g - 0.5) <= 0.5, "growth by 0.4 ms: " + fmt("%.2f µm", g) + " (paper ≈ 0.5)");
+      c.decide(g > 0 && std::abs(g - 0.5) <= 0.25, "growth by 0.4 ms: " + fmt("%.2f µm", g) + " (paper ≈ 0.5)");
     }
   }
   {
-    Check c(out, "§3.3 e", "The closer the cells, the faster they part (the gap curves flatten "
+    Check c(sink, "§3.3 e", "The closer the cells, the faster they part (the gap curves flatten "
             "with l2)", "the growth of the gap by the evaluation time falls strictly as l2 rises");
     if (!enough) c.notRun("needs at least three two-cell runs with different l2");
     else {
@@ -371,7 +385,7 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.3 f", "The leading cell is slightly faster than the trailing cell at every "
+    Check c(sink, "§3.3 f", "The leading cell is slightly faster than the trailing cell at every "
             "gap", "velocity averaged from 0.1 ms: leading > trailing in every run");
     if (p.empty()) c.notRun("needs the two-cell runs");
     else {
@@ -387,7 +401,7 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.3 g", "ΔP across the trailing cell rises with the initial gap (paper Fig. "
+    Check c(sink, "§3.3 g", "ΔP across the trailing cell rises with the initial gap (paper Fig. "
             "13, at 0.3 ms)", "ΔP of the trailing cell at 0.3 ms: larger at the largest l2 than at "
             "the smallest");
     const double t3 = 0.3;
@@ -396,11 +410,11 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
       std::vector<double> d;
       for (const Pair& x : p) d.push_back(at(*x.run, x.trail, &Cell::dp, std::min(t3, te)));
       c.decide(d.back() > d.front(), "trailing ΔP [Pa] " + atTime(std::min(t3, te), t3) + ": " +
-                                         chain(d, labels, "%.1f"));
+                                         chain(d, labels, "%.1f"), std::min(t3, te), t3);
     }
   }
   {
-    Check c(out, "§3.3 h", "The DIs settle after about 0.6 ms",
+    Check c(sink, "§3.3 h", "The DIs settle after about 0.6 ms",
             "|dDI/dt| after 0.6 ms below a tenth of its mean over 0.1-0.2 ms, for both cells");
     double t_end = INFINITY;
     for (const Pair& x : p) t_end = std::min(t_end, endTime(*x.run));
@@ -416,7 +430,7 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
           all = all && late < 0.1 * early;
           s += fmt("%.2g", late / early) + " ";
         }
-      c.decide(all, "late/early rate of every cell: " + s);
+      c.decide(all, "late/early rate of every cell: " + s, t_end, 0.7);
     }
   }
 }
@@ -430,12 +444,15 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
   const bool varied_leading = section.find("leading") != std::string::npos;
   const std::string sec = stiffness ? "§3.4" : "§3.5";
   const std::string who = varied_leading ? "leading" : "trailing";
-  const std::string other = varied_leading ? "trailing" : "leading";
+  // The key: the varied cell's K_b in units of the other (healthy) cell's, so that a sweep at
+  // another spacing, whose stiffnesses atResolution rescales, is keyed the same; or its r_c.
   const auto p = pairs(runs, [&](const StudyRun& r, std::size_t l, std::size_t t) {
     const CellSpec& c = r.spec->cells[varied_leading ? l : t];
-    return stiffness ? c.k_b / kHealthyBendingStiffness : c.radius * 1e6;
+    const CellSpec& other = r.spec->cells[varied_leading ? t : l];
+    return stiffness ? std::round(c.k_b / other.k_b * 1e6) / 1e6 : c.radius * 1e6;
   });
   const double paper = 0.4, te = pairsTime(p, paper);
+  Sink sink{out, te, paper, p.size(), runs.size()};
   std::vector<std::string> labels;
   for (const Pair& x : p)
     labels.push_back(stiffness ? "K_b ×" + fmt("%g", x.key) : "r_c " + fmt("%g", x.key) + " µm");
@@ -450,15 +467,34 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
     return v;
   };
   const Pair* base = keyNear(p, stiffness ? 1.0 : 2.8);
-  const bool enough = p.size() >= 3 && base;
-  const std::string need = "needs at least three two-cell runs, one of them the healthy cell";
+  // The healthy run between a smaller and a larger key: the comparisons of the softest (or
+  // smallest) and the stiffest (or largest) against it are then not against itself.
+  const bool enough = p.size() >= 3 && base && p.front().key < base->key && base->key < p.back().key;
+  const std::string need = "needs at least three two-cell runs: the healthy cell, and the varied "
+                           "cell below and above it";
   const bool lead = varied_leading;
   char id = 'a';
   auto next = [&] { return sec + " " + std::string(1, id++); };
+  // The trailing cell's property barely affects the leading cell: the leading DI moves less
+  // over the variations than the trailing DI spans.
+  auto leadingBarelyAffected = [&](const std::string& claim) {
+    Check c(sink, next(), claim,
+            "the largest |ΔDI| of the leading cell over the variations is smaller than the range "
+            "of the trailing cell's DI");
+    if (!enough) return c.notRun(need);
+    const auto dl = series([&](const Pair& x) { return di(x, true); });
+    const auto dt = series([&](const Pair& x) { return di(x, false); });
+    double worst = 0;
+    for (double v : dl) worst = std::max(worst, std::abs(v - di(*base, true)));
+    const double range = *std::max_element(dt.begin(), dt.end()) - *std::min_element(dt.begin(), dt.end());
+    c.decide(worst < range, "leading DI " + atTime(te, paper) + ": " + chain(dl, labels) +
+                                "; largest change " + fmt("%.3f", worst) +
+                                " against the trailing range " + fmt("%.3f", range));
+  };
 
   if (stiffness) {
     {
-      Check c(out, next(), "A stiffer " + who + " cell deforms less",
+      Check c(sink, next(), "A stiffer " + who + " cell deforms less",
               "DI of the " + who + " cell falls strictly as its K_b rises");
       if (!enough) c.notRun(need);
       else {
@@ -468,7 +504,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
     }
     if (varied_leading) {
       {
-        Check c(out, next(), "A stiff leading cell lowers both cells' velocities",
+        Check c(sink, next(), "A stiff leading cell lowers both cells' velocities",
                 "velocity averaged from 0.1 ms at the stiffest K_b below the healthy cell's, for "
                 "both cells");
         if (!enough) c.notRun(need);
@@ -480,7 +516,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
         }
       }
       {
-        Check c(out, next(), "A stiff leading cell changes the trailing cell's DI (it deforms "
+        Check c(sink, next(), "A stiff leading cell changes the trailing cell's DI (it deforms "
                 "less), while a softer one leaves it about unchanged",
                 "trailing DI at the stiffest K_b below the healthy case, and |ΔDI| of the "
                 "trailing cell for the softest K_b smaller than for the stiffest");
@@ -494,7 +530,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
         }
       }
       {
-        Check c(out, next(), "Softening the leading cell changes neither cell's velocity "
+        Check c(sink, next(), "Softening the leading cell changes neither cell's velocity "
                 "noticeably",
                 "for both cells, |Δ velocity| at the softest K_b smaller than at the stiffest");
         if (!enough) c.notRun(need);
@@ -511,24 +547,9 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
         }
       }
     } else {
+      leadingBarelyAffected("The trailing cell's K_b barely affects the leading cell");
       {
-        Check c(out, next(), "The trailing cell's K_b barely affects the leading cell",
-                "the largest |ΔDI| of the leading cell over the variations is smaller than the "
-                "range of the trailing cell's DI");
-        if (!enough) c.notRun(need);
-        else {
-          const auto dl = series([&](const Pair& x) { return di(x, true); });
-          const auto dt = series([&](const Pair& x) { return di(x, false); });
-          double worst = 0;
-          for (double v : dl) worst = std::max(worst, std::abs(v - di(*base, true)));
-          const double range = *std::max_element(dt.begin(), dt.end()) - *std::min_element(dt.begin(), dt.end());
-          c.decide(worst < range, "leading DI " + atTime(te, paper) + ": " + chain(dl, labels) +
-                                      "; largest change " + fmt("%.3f", worst) +
-                                      " against the trailing range " + fmt("%.3f", range));
-        }
-      }
-      {
-        Check c(out, next(), "A stiffer trailing cell slows itself considerably and the leading "
+        Check c(sink, next(), "A stiffer trailing cell slows itself considerably and the leading "
                 "cell only slightly",
                 "at the stiffest K_b: trailing velocity below the healthy case, and its change "
                 "larger than the leading cell's");
@@ -548,7 +569,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
   // §3.5: size.
   if (varied_leading) {
     {
-      Check c(out, next(), "A bigger leading cell deforms more", "leading DI rises strictly with its r_c");
+      Check c(sink, next(), "A bigger leading cell deforms more", "leading DI rises strictly with its r_c");
       if (!enough) c.notRun(need);
       else {
         const auto d = series([&](const Pair& x) { return di(x, true); });
@@ -556,7 +577,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
       }
     }
     {
-      Check c(out, next(), "A bigger leading cell reduces the trailing cell's DI",
+      Check c(sink, next(), "A bigger leading cell reduces the trailing cell's DI",
               "trailing DI falls strictly as the leading r_c rises");
       if (!enough) c.notRun(need);
       else {
@@ -565,7 +586,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
       }
     }
     {
-      Check c(out, next(), "With a leading r_c of 2.25 µm the two DIs are almost the same; with "
+      Check c(sink, next(), "With a leading r_c of 2.25 µm the two DIs are almost the same; with "
               "1.95 µm the trailing cell deforms more than the leading one",
               "|ΔDI| at 2.25 µm smaller than at 2.8 µm, and trailing DI > leading DI at 1.95 µm");
       const Pair* a = keyNear(p, 2.25);
@@ -581,7 +602,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
       }
     }
     {
-      Check c(out, next(), "ΔP across the leading cell rises with its size (paper Fig. 22, at "
+      Check c(sink, next(), "ΔP across the leading cell rises with its size (paper Fig. 22, at "
               "0.2 ms)", "leading ΔP at 0.2 ms rises strictly with the leading r_c");
       if (!enough) c.notRun(need);
       else {
@@ -591,24 +612,9 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
       }
     }
   } else {
+    leadingBarelyAffected("The trailing cell's size barely affects the leading cell's DI");
     {
-      Check c(out, next(), "The trailing cell's size barely affects the leading cell's DI",
-              "the largest |ΔDI| of the leading cell over the variations is smaller than the "
-              "range of the trailing cell's DI");
-      if (!enough) c.notRun(need);
-      else {
-        const auto dl = series([&](const Pair& x) { return di(x, true); });
-        const auto dt = series([&](const Pair& x) { return di(x, false); });
-        double worst = 0;
-        for (double v : dl) worst = std::max(worst, std::abs(v - di(*base, true)));
-        const double range = *std::max_element(dt.begin(), dt.end()) - *std::min_element(dt.begin(), dt.end());
-        c.decide(worst < range, "leading DI " + atTime(te, paper) + ": " + chain(dl, labels) +
-                                    "; largest change " + fmt("%.3f", worst) +
-                                    " against the trailing range " + fmt("%.3f", range));
-      }
-    }
-    {
-      Check c(out, next(), "With a trailing r_c of 1.95 µm the leading cell's DI falls slightly",
+      Check c(sink, next(), "With a trailing r_c of 1.95 µm the leading cell's DI falls slightly",
               "leading DI at 1.95 µm below the healthy case");
       const Pair* b = keyNear(p, 1.95);
       if (!b || !base) c.notRun("needs the 1.95 and 2.8 µm runs");
@@ -617,7 +623,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
                                                      chain({di(*b, true), di(*base, true)}, {"1.95 µm", "2.8 µm"}));
     }
     {
-      Check c(out, next(), "The trailing cell's DI follows its ΔP, which rises with its size",
+      Check c(sink, next(), "The trailing cell's DI follows its ΔP, which rises with its size",
               "trailing DI and trailing ΔP at 0.2 ms both rise strictly with the trailing r_c");
       if (!enough) c.notRun(need);
       else {
@@ -631,7 +637,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
     }
   }
   {
-    Check c(out, next(), "Bigger cells slow the flow: the largest " + who + " cell slows the " +
+    Check c(sink, next(), "Bigger cells slow the flow: the largest " + who + " cell slows the " +
             (varied_leading ? "cells" : "trailing cell") + " against the healthy size",
             "velocity averaged from 0.1 ms at the largest r_c below the healthy case (" +
                 std::string(varied_leading ? "both cells" : "the trailing cell") + ")");
@@ -645,7 +651,6 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
                    ", leading " + fmt("%+.2f", dl));
     }
   }
-  (void)other;
 }
 
 // ---- §3.6: stenosis -------------------------------------------------------------------------
@@ -669,8 +674,12 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
   }
   const bool all = two && near && far;
   const std::string need = "needs the two-cell run and both single-cell runs";
+  double t_end = INFINITY;
+  for (const StudyRun* r : {two, near, far})
+    if (r) t_end = std::min(t_end, endTime(*r));
+  Sink sink{out, t_end, 0.6};  // the scenes' 0.6 ms (the paper does not state its end time)
   {
-    Check c(out, "§3.6 a", "In the stenosis the leading cell deforms more than a single cell "
+    Check c(sink, "§3.6 a", "In the stenosis the leading cell deforms more than a single cell "
             "starting where it does (l1 = 8 µm)", "largest DI over the run: leading > single (l1 = 8 µm)");
     if (!all) c.notRun(need);
     else {
@@ -679,7 +688,7 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.6 b", "The trailing cell deforms less than a single cell starting where it "
+    Check c(sink, "§3.6 b", "The trailing cell deforms less than a single cell starting where it "
             "does (l1 = 3 µm)", "largest DI over the run: trailing < single (l1 = 3 µm)");
     if (!all) c.notRun(need);
     else {
@@ -688,7 +697,7 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.6 c", "A single cell's largest DI rises with its starting distance from the "
+    Check c(sink, "§3.6 c", "A single cell's largest DI rises with its starting distance from the "
             "throat", "largest DI: single at l1 = 3 µm > single at l1 = 8 µm");
     if (!near || !far) c.notRun("needs both single-cell runs");
     else {
@@ -697,7 +706,7 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.6 d", "Two cells move noticeably slower than single cells",
+    Check c(sink, "§3.6 d", "Two cells move noticeably slower than single cells",
             "velocity averaged over the run: leading < single (l1 = 8 µm) and trailing < single (l1 = 3 µm)");
     if (!all) c.notRun(need);
     else {
@@ -711,32 +720,30 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     }
   }
   {
-    Check c(out, "§3.6 e", "Each cell is fastest while it passes the throat and slower after it",
+    Check c(sink, "§3.6 e", "Each cell is fastest while it passes the throat",
             "for both cells of the two-cell run, the largest velocity is reached with the centre "
-            "inside the constriction (|x − x_throat| < length/2), and the velocity at the end, "
-            "past the throat, is below that peak");
+            "inside the constriction (|x − x_throat| < length/2, x folded into the periodic "
+            "domain), and the cell is seen past the constriction afterwards");
     if (!two) c.notRun("needs the two-cell run");
     else {
       const SceneSpec& s = *two->spec;
+      const double L = s.length * 1e6, xc = s.stenosis_center * 1e6, half = 0.5 * s.stenosis_length * 1e6;
+      auto fold = [&](double x) { return std::fmod(std::fmod(x, L) + L, L); };
       bool ok = true, passed = true;
       std::string txt;
       for (const char* role : {"leading", "trailing"}) {
         const Cell& cell = two->diag->cells[std::size_t(roleIndex(*two, role))];
         const auto k = std::size_t(std::max_element(cell.velocity_x.begin(), cell.velocity_x.end()) - cell.velocity_x.begin());
-        // The centre x folded into the periodic domain [µm].
-        const double L = s.length * 1e6;
-        const double x_peak = std::fmod(std::fmod(cell.centroid_x[k], L) + L, L);
-        const double x_end = cell.centroid_x.back();
-        const double xc = s.stenosis_center * 1e6, half = 0.5 * s.stenosis_length * 1e6;
-        passed = passed && x_end > xc + half;
-        ok = ok && std::abs(x_peak - xc) < half && cell.velocity_x.back() < cell.velocity_x[k];
+        const double x_peak = fold(cell.centroid_x[k]);
+        bool past = false;
+        for (std::size_t j = k; j < cell.centroid_x.size(); ++j) past = past || fold(cell.centroid_x[j]) > xc + half;
+        passed = passed && past;
+        ok = ok && std::abs(x_peak - xc) < half;
         txt += std::string(txt.empty() ? "" : "; ") + role + ": peak " + fmt("%.2f mm/s", cell.velocity_x[k]) +
-               " at x = " + fmt("%.1f µm", x_peak) + ", end " + fmt("%.2f mm/s", cell.velocity_x.back()) +
-               " at x = " + fmt("%.1f µm", x_end);
+               " at x = " + fmt("%.1f µm", x_peak);
       }
-      const double xc = s.stenosis_center * 1e6, half = 0.5 * s.stenosis_length * 1e6;
       txt += "; constriction " + fmt("%.1f", xc - half) + fmt("–%.1f µm", xc + half);
-      if (!passed) c.notRun("a cell has not passed the throat by the run's end: " + txt);
+      if (!passed) c.notRun("a cell is not seen past the constriction after its peak: " + txt);
       else c.decide(ok, txt);
     }
   }
@@ -766,8 +773,9 @@ void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
       if (gamma * t[k] * 1e-3 >= from - 1e-9) sum += r.diag->cells[0].inclination[k], ++n;
     angles.push_back({s.cells[0].area_ratio, s.top.velocity.x(), n ? sum / n : NAN, last});
   }
+  Sink sink{out};
   for (const auto& [s, ref] : reference) {
-    Check c(out, "validation " + fmt("s* = %.1f", s),
+    Check c(sink, "validation " + fmt("s* = %.1f", s),
             "The steady inclination in shear flow is within 5 % of Kaoui et al. 2011 (" +
                 fmt("%.1f°", ref) + ")",
             "the mean inclination over strain 20 to the end within 5 % of the reference (the "
@@ -780,7 +788,7 @@ void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     else c.decide(std::abs(a->angle - ref) <= 0.05 * ref, fmt("%.2f°", a->angle) + fmt(" (%+.1f %%)", 100 * (a->angle - ref) / ref));
   }
   {
-    Check c(out, "validation speed", "The angle does not depend on the wall speed at this Reynolds "
+    Check c(sink, "validation speed", "The angle does not depend on the wall speed at this Reynolds "
             "number", "s* = 0.6 at two wall speeds: the angles within 1 % of each other (the "
             "issue's criterion for a converged validation)");
     std::vector<const Angle*> s06;

@@ -30,6 +30,7 @@ struct Finding {
   Verdict verdict = Verdict::NotRun;
 };
 const char* verdictName(Finding::Verdict v);  // "pass", "fail", "not run"
+std::string formatf(const char* format, double v);  // one number, printf-style
 
 // Every finding of `section` (a study's `findings` key: validation, 3.2, 3.3, 3.4-leading,
 // 3.4-trailing, 3.5-leading, 3.5-trailing, 3.6), checked on `runs`. A finding whose runs are

@@ -2,13 +2,50 @@
 // sweep, report, movie, render, plot, gui.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "app/commands.hpp"
 #include "app/sweep.hpp"
 
+namespace {
+
+// A number that is finite: CLI::Range alone lets NaN through (every comparison with it is false).
+const CLI::Validator kFinite(
+    [](std::string& s) {
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      return std::isfinite(v) ? std::string() : "not a finite number: " + s;
+    },
+    "FINITE");
+
+// Thread counts from 1 to kMaxThreads (libgomp fails beyond some tens of thousands).
+const CLI::Validator kThreads(
+    [](std::string& s) {
+      char* end = nullptr;
+      const long v = std::strtol(s.c_str(), &end, 10);
+      if (end == s.c_str() || *end != '\0' || v < 1 || v > rbcflow::app::kMaxThreads)
+        return "threads must be a whole number from 1 to " + std::to_string(rbcflow::app::kMaxThreads) +
+               " (got '" + s.substr(0, 20) + (s.size() > 20 ? "...'" : "'") + ")";
+      return std::string();
+    },
+    "1.." + std::to_string(rbcflow::app::kMaxThreads));
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace rbcflow::app;
+  // OMP_NUM_THREADS within the same bound as --threads, before any parallel region starts one.
+  if (const char* env = std::getenv("OMP_NUM_THREADS")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end == env || v < 1 || v > kMaxThreads) {
+      std::fprintf(stderr, "rbcflow: OMP_NUM_THREADS=%.20s: threads must be from 1 to %d\n", env,
+                   kMaxThreads);
+      return kExitBadInput;
+    }
+  }
   CLI::App cli{"rbcflow: 2D SPH-DEM simulation of red blood cells in capillaries"};
   cli.require_subcommand(1);
   cli.set_version_flag("--version", "rbcflow 0.1.0");
@@ -26,10 +63,10 @@ int main(int argc, char** argv) {
   c_run->add_option("--dx", run.dx,
                     "Run at this particle spacing [m]: membrane nodes scale with it, their "
                     "stiffnesses keep the bending and stretching moduli")
-      ->check(CLI::Range(5e-8, 1e-5))
+      ->check(kFinite & CLI::Range(5e-8, 1e-5))
       ->excludes(run_restart);
   c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(kThreads);
 
   std::string check_scene;
   std::vector<std::string> check_overrides;
@@ -53,8 +90,7 @@ int main(int argc, char** argv) {
                "particle spacing");
   c_bench->add_flag("--json", bench.json, "One JSON object per thread count");
   c_bench->add_option("--steps", bench.steps, "Steps per measurement")->check(CLI::Range(10, 1000000));
-  c_bench->add_option("--threads", bench.threads, "Thread counts to measure")
-      ->check(CLI::PositiveNumber);
+  c_bench->add_option("--threads", bench.threads, "Thread counts to measure")->check(kThreads);
   c_bench->add_option("--output-every", bench.output_every,
                       "Steps between frames when measuring the cost of output (0: skip)")
       ->check(CLI::Range(0, 1000000));
@@ -64,7 +100,7 @@ int main(int argc, char** argv) {
       "Run the single-cell capillary at each --dx to --end and print DI, velocity, particles, "
       "steps and wall time per spacing, with the differences to the finest");
   c_bench->add_option("--dx", bench.dx, "Particle spacings for --convergence [m]")
-      ->check(CLI::Range(5e-8, 1e-6))
+      ->check(kFinite & CLI::Range(5e-8, 1e-6))
       ->needs(bench_conv);
   c_bench->add_option("--end", bench.end, "Simulated time for --convergence [s] (default 2e-4)")
       ->check(CLI::Range(1e-7, 1e-2))
@@ -93,13 +129,13 @@ int main(int argc, char** argv) {
                       "studies); a variation runs in OUT/<variation>, or OUT/<study>/<variation>");
   c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
   c_sweep->add_option("--threads", sweep.threads, "OpenMP threads per run (default: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(kThreads);
   c_sweep->add_flag("--retry-failed", sweep.retry_failed,
                     "Run the variations that failed before again, from the start");
   c_sweep->add_option("--set", sweep.overrides,
                       "Override a scene key in every variation: key.path=value (repeatable)");
   c_sweep->add_option("--dx", sweep.dx, "Run every variation at this particle spacing [m]")
-      ->check(CLI::Range(5e-8, 1e-5));
+      ->check(kFinite & CLI::Range(5e-8, 1e-5));
   c_sweep->add_option("--checkpoint-seconds", sweep.checkpoint_seconds,
                       "Wall seconds between a run's checkpoints (default 60)")
       ->check(CLI::Range(1.0, 86400.0));
@@ -151,7 +187,7 @@ int main(int argc, char** argv) {
   c_gui->add_option("--out", gui.out,
                     "Folder for screenshots, recordings, saved scenes (default: out/gui/<scene name>)");
   c_gui->add_option("--threads", gui.threads, "Solver threads (default: all cores but one)")
-      ->check(CLI::PositiveNumber);
+      ->check(kThreads);
   c_gui->add_option("--width", gui.width, "Window width [px] (default 1600)")
       ->check(CLI::Range(640, 8192));
   c_gui->add_option("--height", gui.height, "Window height [px] (default 900)")

@@ -54,7 +54,7 @@ DiagnosticsFile openDiagnostics(const fs::path& dir, const SceneSpec& spec,
                                 const std::string& scene,
                                 const std::optional<RunOutput::Resume>& resume) {
   const std::string path = (dir / "diagnostics.h5").string();
-  if (resume) checkSameScene(fs::exists(path + ".ckpt") ? path + ".ckpt" : path, spec);
+  if (resume) checkSameScene(diagnosticsResumeSource(path), spec);
   return resume ? DiagnosticsFile(path, scene, resume->step) : DiagnosticsFile(path, scene);
 }
 }  // namespace

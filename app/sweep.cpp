@@ -29,6 +29,7 @@
 #include "solver/scene_check.hpp"
 #include "solver/scene_parse.hpp"
 #include "solver/scene_write.hpp"
+#include "solver/snapshot.hpp"
 #include "solver/study.hpp"
 
 namespace rbcflow::app {
@@ -84,6 +85,12 @@ std::string sceneIdentity(const std::string& resolved_text) {
 
 }  // namespace
 
+// The end-of-run keys of a folder summary or a job result, copied into a record.
+void copyRunKeys(json& to, const json& from) {
+  for (const char* k : {"steps", "t", "cells"})
+    if (from.contains(k)) to[k] = from[k];
+}
+
 // ---- the plan -----------------------------------------------------------------------------
 
 std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
@@ -96,8 +103,7 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
   std::set<std::string> stems;
   for (const std::string& file : o.studies) {
     const StudyResult r = parseStudyFile(file);
-    if (print)
-      for (const auto& e : r.errors) std::fprintf(stderr, "%s\n", e.format().c_str());
+    if (print) printErrors(r.errors);
     if (!r.ok()) {
       ++bad;
       continue;
@@ -127,8 +133,7 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
         auto more = checkScene(*spec);
         errors.insert(errors.end(), more.begin(), more.end());
       }
-      if (print)
-        for (const auto& e : errors) std::fprintf(stderr, "%s/%s: %s\n", stem.c_str(), v.name.c_str(), e.format().c_str());
+      if (print) printErrors(errors, stem + "/" + v.name + ": ");
       if (!errors.empty() || !spec) {
         ++bad;
         continue;
@@ -251,6 +256,7 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
     // retried, must not be continued.
     fs::remove(job.dir / "checkpoint.h5", ec);
     fs::remove(job.dir / "diagnostics.h5.ckpt", ec);
+    fs::remove(job.dir / "diagnostics.h5", ec);  // a failed run's: this run's replaces it
     run.scene = job.scene;
     run.overrides = job.overrides;
     run.dx = job.dx;
@@ -263,6 +269,9 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
   } catch (const std::exception& e) {
     code = kExitFailure;
     r["cause"] = e.what();
+  } catch (...) {
+    code = kExitFailure;
+    r["cause"] = "an unknown exception";
   }
   r["wall_seconds"] = std::chrono::duration<double>(Clock::now() - t0).count();
   r["exit_code"] = code;
@@ -275,8 +284,7 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
     r["cause"] = !status.empty() && status != "running"
                      ? status
                      : "exit code " + std::to_string(code) + " (see the sweep's log)";
-  for (const char* k : {"steps", "t", "cells"})
-    if (s.contains(k)) r[k] = s[k];
+  copyRunKeys(r, s);
   return r;
 }
 
@@ -289,9 +297,8 @@ extern "C" void onStopSignal(int) { g_stop.store(true); }
 
 // The record of one job in sweep.json, and what the coordinator knows of it.
 struct JobRecord {
-  std::string status = "pending";  // pending, running, complete, failed, interrupted, lost
+  std::string status = "pending";  // pending, running, complete, failed, interrupted, same
   json record = json::object();   // the last result, plus history
-  int worker = -1;                // the rank running it
   double fraction = 0;
   bool fresh = false;             // start it from scratch (--retry-failed)
 };
@@ -302,6 +309,8 @@ class Coordinator {
       : plan_(plan), o_(o), mpi_(mpi), jobs_(plan.jobs.size()),
         tty_(isatty(fileno(stderr)) != 0), start_(Clock::now()) {}
   ~Coordinator() {
+    // After an exception in run(): the local run stops at its next step, then is joined.
+    g_stop = true;
     if (local_thread_.joinable()) local_thread_.join();
   }
 
@@ -364,6 +373,8 @@ class Coordinator {
             v.value("variation", "") == plan_.jobs[i].variation)
           jobs_[i].record = v;
     }
+    for (JobRecord& r : jobs_)
+      for (const char* k : {"progress", "status"}) r.record.erase(k);
   }
 
   // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
@@ -407,11 +418,7 @@ class Coordinator {
     fs::create_directory_symlink(fs::relative(target, j.dir.parent_path(), ec), j.dir, ec);
   }
 
-  void mergeSummary(std::size_t i) {
-    const json s = summariseRunFolder(plan_.jobs[i].dir);
-    for (const char* k : {"steps", "t", "cells"})
-      if (s.contains(k)) jobs_[i].record[k] = s[k];
-  }
+  void mergeSummary(std::size_t i) { copyRunKeys(jobs_[i].record, summariseRunFolder(plan_.jobs[i].dir)); }
 
   bool nothingToAssign() const {
     for (const JobRecord& r : jobs_)
@@ -450,15 +457,15 @@ class Coordinator {
       if (j < 0) return;
       JobRecord& r = jobs_[std::size_t(j)];
       r.status = "running";
-      r.worker = w.rank;
       r.fraction = 0;
       r.record["rank"] = w.rank;
       r.record["host"] = w.host;
       w.job = j;
+      w.last_heard = Clock::now();  // its silence counts from now, not from its last job
       const bool fresh = r.fresh;
       r.fresh = false;
       if (w.rank == 0) startLocal(j, fresh);
-      else mpi_->assign(w.rank, j, fresh);
+      else mpi_->assign(w.rank, j, fresh, sceneFingerprint(plan_.jobs[std::size_t(j)].resolved));
       writeJson();
     }
   }
@@ -527,6 +534,7 @@ class Coordinator {
       const double silent = std::chrono::duration<double>(Clock::now() - w.last_heard).count();
       if (silent < o_.rank_timeout) continue;
       w.lost = true;
+      mpi_->interrupt(w.rank);  // if it is alive after all, it stops its run at the next step
       JobRecord& r = jobs_[std::size_t(w.job)];
       std::fprintf(stderr, "\nrbcflow sweep: rank %d (%s) silent for %.0f s: given up; %s/%s goes "
                    "on from its checkpoint elsewhere\n", w.rank, w.host.c_str(), silent,
@@ -547,10 +555,10 @@ class Coordinator {
     r.record["cpu_seconds"] = r.record.value("cpu_seconds", 0.0) +
                               result.value("wall_seconds", 0.0) * threadsOf(w);
     r.record["starts"].push_back(result.value("start", "fresh"));
-    for (const char* k : {"steps", "t", "cells", "cause", "exit_code"})
-      if (result.contains(k)) r.record[k] = result[k];
-      else if (std::string(k) == "cause") r.record.erase(k);
-    r.worker = -1;
+    copyRunKeys(r.record, result);
+    r.record["exit_code"] = result.value("exit_code", -1);
+    if (result.contains("cause")) r.record["cause"] = result["cause"];
+    else r.record.erase("cause");
     w.job = -1;
     if (r.status == "failed" && !tty_)
       std::fprintf(stderr, "rbcflow sweep: %s/%s failed: %s\n", job.study.c_str(),
@@ -686,18 +694,42 @@ class Coordinator {
 
 }  // namespace
 
-// A worker rank: runs what rank 0 hands it until told to stop.
+// A worker rank: runs what rank 0 hands it until told to stop. The run goes on a thread of its
+// own, so that this (the MPI) thread reports every 2 s also while a run is set up or plotted:
+// silence then means a dead or hung rank.
 int sweepWorker(const SweepPlan& plan, const SweepOptions& o, SweepTransport& mpi) {
   mpi.hello(hostName());
   while (auto task = mpi.nextTask(g_stop)) {
-    const SweepJob& job = plan.jobs[std::size_t(task->job)];
-    auto last = Clock::now();
-    json r = runSweepJob(job, o, task->fresh, g_stop, [&](double f) {
-      if (mpi.interruptRequested()) g_stop = true;
-      if (Clock::now() - last < std::chrono::seconds(2)) return;
-      last = Clock::now();
-      mpi.progress(task->job, f);
+    if (task->job < 0 || std::size_t(task->job) >= plan.jobs.size() ||
+        sceneFingerprint(plan.jobs[std::size_t(task->job)].resolved) != task->fingerprint) {
+      mpi.result(task->job, {{"status", "failed"},
+                             {"cause", "rank " + std::to_string(mpi.rank()) + " on " + hostName() +
+                                           " planned another job under this index: the study "
+                                           "files differ between the hosts"}});
+      continue;
+    }
+    std::atomic<double> fraction{0};
+    std::atomic<bool> done{false};
+    json r;
+    std::thread run([&] {
+      try {
+        r = runSweepJob(plan.jobs[std::size_t(task->job)], o, task->fresh, g_stop,
+                        [&](double f) { fraction = f; });
+      } catch (...) {
+        r = {{"status", "failed"}, {"cause", "an exception in the run's thread"}};
+      }
+      done = true;
     });
+    auto last = Clock::now();
+    while (!done) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (mpi.interruptRequested()) g_stop = true;
+      if (Clock::now() - last >= std::chrono::seconds(2)) {
+        mpi.progress(task->job, fraction);
+        last = Clock::now();
+      }
+    }
+    run.join();
     mpi.result(task->job, r);
   }
   return g_stop ? kExitInterrupted : kExitOk;

@@ -33,6 +33,8 @@ class MpiTransport final : public SweepTransport {
   MpiTransport() {
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    if (provided < MPI_THREAD_FUNNELED)
+      throw std::runtime_error("this MPI library cannot be used with threads (MPI_THREAD_FUNNELED)");
     // A rank that died must not take the others with it through an error handler.
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
@@ -65,8 +67,8 @@ class MpiTransport final : public SweepTransport {
     }
     return m;
   }
-  void assign(int rank, int job, bool fresh) override {
-    send(rank, kJob, std::to_string(job) + " " + (fresh ? "1" : "0"));
+  void assign(int rank, int job, bool fresh, std::uint64_t fingerprint) override {
+    send(rank, kJob, std::to_string(job) + " " + (fresh ? "1" : "0") + " " + std::to_string(fingerprint));
   }
   void interrupt(int rank) override { send(rank, kInterrupt, ""); }
   void stopAll(const std::vector<int>& ranks) override {
@@ -84,10 +86,12 @@ class MpiTransport final : public SweepTransport {
       }
       if (st.MPI_TAG == kStop) return std::nullopt;
       if (st.MPI_TAG == kJob) {
-        SweepTask t{-1, false};
+        SweepTask t{-1, false, 0};
         int fresh = 0;
-        std::sscanf(body.c_str(), "%d %d", &t.job, &fresh);
+        unsigned long long fingerprint = 0;
+        std::sscanf(body.c_str(), "%d %d %llu", &t.job, &fresh, &fingerprint);
         t.fresh = fresh != 0;
+        t.fingerprint = fingerprint;
         return t;
       }
       // An interrupt while idle has nothing to stop.

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +28,7 @@ struct WorkerMessage {
 struct SweepTask {
   int job;
   bool fresh;
+  std::uint64_t fingerprint;  // sceneFingerprint of the job's resolved scene, as rank 0 planned it
 };
 
 class SweepTransport {
@@ -40,7 +42,7 @@ class SweepTransport {
 
   // Rank 0.
   virtual std::optional<WorkerMessage> poll() = 0;  // a message if one is waiting
-  virtual void assign(int rank, int job, bool fresh) = 0;
+  virtual void assign(int rank, int job, bool fresh, std::uint64_t fingerprint) = 0;
   virtual void interrupt(int rank) = 0;                  // stop its run as on Ctrl-C
   virtual void stopAll(const std::vector<int>& ranks) = 0;  // no more work: they return
 

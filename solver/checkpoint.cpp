@@ -6,6 +6,7 @@
 
 #include <H5Cpp.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -26,12 +27,21 @@ void writeAttr(H5::H5Object& obj, const char* name, const H5::PredType& type, co
   obj.createAttribute(name, type, H5::DataSpace()).write(type, &value);
 }
 
+// FNV-1a over an array's bytes: each dataset carries it, so that a flipped byte is found on load.
+std::uint64_t checksum(const double* data, std::size_t count) {
+  std::uint64_t h = 14695981039346656037ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < count * sizeof(double); ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
 void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols,
                 const char* unit) {
   hsize_t dims[2] = {rows, cols};
   H5::DataSet d = f.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(cols > 1 ? 2 : 1, dims));
   if (rows > 0) d.write(data, H5::PredType::NATIVE_DOUBLE);
   setTextAttr(d, "unit", unit);
+  writeAttr(d, "checksum", H5::PredType::NATIVE_UINT64, checksum(data, rows * cols));
 }
 
 // Readers that name what is wrong.
@@ -70,6 +80,18 @@ struct Reader {
            " rows, expected " + std::to_string(rows));
     std::vector<double> v(rows * cols);
     if (rows > 0) d.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    // Checkpoints written before checksums existed have none; every newer one does.
+    if (d.attrExists("checksum")) {
+      std::uint64_t stored = 0;
+      d.openAttribute("checksum").read(H5::PredType::NATIVE_UINT64, &stored);
+      if (stored != checksum(v.data(), v.size()))
+        fail(std::string("damaged checkpoint: dataset '") + name + "' does not match its checksum");
+    }
+    // Every value finite: a NaN or an infinity cannot be continued.
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        fail(std::string("dataset '") + name + "': value " + std::to_string(i / cols) +
+             (cols > 1 ? "," + std::to_string(i % cols) : "") + " is not finite");
     return v;
   }
   std::vector<Vec2> vec2s(const char* name, hsize_t rows) const {
@@ -202,6 +224,17 @@ Checkpoint readCheckpoint(const std::string& path) {
     es.getSimpleExtentDims(edims);
     const std::vector<double> e = r.doubles("cell_energy", edims[0], 3);
     for (hsize_t k = 0; k < edims[0]; ++k) s.cell_energy.push_back({e[3 * k], e[3 * k + 1], e[3 * k + 2]});
+    // A state that can be continued: a time that is a time, positive densities.
+    if (!std::isfinite(s.t) || s.t < 0) r.fail("attribute 't' = " + std::to_string(s.t) + " is not a time >= 0");
+    if ((s.t > 0) != (s.step > 0))
+      r.fail("attributes 'step' = " + std::to_string(s.step) + " and 't' = " + std::to_string(s.t) +
+             " do not agree (one is zero, the other not)");
+    if (!std::isfinite(s.last_dt) || s.last_dt < 0) r.fail("attribute 'last_dt' is not a step >= 0");
+    if (!std::isfinite(s.vmax) || s.vmax < 0) r.fail("attribute 'vmax' is not a speed >= 0");
+    for (std::size_t i = 0; i < s.rho.size(); ++i)
+      if (!(s.rho[i] > 0))
+        r.fail("dataset 'density': particle " + std::to_string(i) + " has density " +
+               std::to_string(s.rho[i]) + " (must be > 0)");
     return c;
   } catch (const H5::Exception& e) {
     throw std::runtime_error(path + ": damaged checkpoint (" + e.getDetailMsg() + ")");
@@ -209,6 +242,17 @@ Checkpoint readCheckpoint(const std::string& path) {
 }
 
 void restoreCheckpoint(Simulation& sim, const Checkpoint& c, const std::string& path) {
+  // Positions inside the domain and its wall layers (walls lie up to wall_layers dx outside it).
+  const SceneSpec& spec = sim.spec();
+  const double margin = (sim.derived().wall_layers + 2) * spec.dx;
+  for (std::size_t i = 0; i < c.state.x.size(); ++i) {
+    const Vec2& x = c.state.x[i];
+    if (x.x() < -margin || x.x() > spec.length + margin || x.y() < -margin ||
+        x.y() > spec.height + margin)
+      throw std::runtime_error(path + ": dataset 'position': particle " + std::to_string(i) +
+                               " at (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) +
+                               ") m lies outside the domain");
+  }
   if (c.kind != sim.particles().kind)
     throw std::runtime_error(path + ": the state does not fit the scene (" +
                              std::to_string(c.kind.size()) + " particles of other kinds than the " +

@@ -101,14 +101,21 @@ double soundSpeed(const SceneSpec& s) {
   return std::sqrt(c2 / delta);
 }
 
+// The number of spacings in `extent`, or -1 when it is not a finite count an int can hold (a
+// domain of 53687 m at 0.2 um; the checker reports it).
+int spacings(double extent, double dx) {
+  const double n = extent / dx;
+  return std::isfinite(n) && n >= 0 && n < 1e9 ? static_cast<int>(std::lround(n)) : -1;
+}
+
 Derived derive(const SceneSpec& s) {
   Derived d;
   d.h = s.h_factor * s.dx;
   d.support = 2.0 * d.h;
   d.c0 = soundSpeed(s);
   d.wall_layers = s.dx > 0 ? static_cast<int>(std::ceil(d.support / s.dx)) : 0;
-  d.nx = s.dx > 0 ? static_cast<int>(std::lround(s.length / s.dx)) : 0;
-  d.ny = s.dx > 0 ? static_cast<int>(std::lround(s.height / s.dx)) : 0;
+  d.nx = s.dx > 0 ? spacings(s.length, s.dx) : 0;
+  d.ny = s.dx > 0 ? spacings(s.height, s.dx) : 0;
   d.limits = dtLimits(s, d, s.expected_speed);
   return d;
 }

@@ -32,7 +32,7 @@ struct Derived {
   double support = 0;      // kernel support radius 2h [m]
   double c0 = 0;           // artificial sound speed [m/s], soundSpeed()
   int wall_layers = 0;     // wall particle layers, enough to cover the support
-  int nx = 0, ny = 0;      // fluid lattice size
+  int nx = 0, ny = 0;      // fluid lattice size; -1 when too large to count (checkScene says so)
   DtLimits limits;         // at rest (|v|max = expected speed)
 };
 

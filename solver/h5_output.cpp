@@ -112,6 +112,36 @@ void createDiagnostics(DiagnosticsFile::Impl& m, const std::string& resolved_sce
   }
 }
 
+namespace {
+
+// The step of a diagnostics file's last row; -1 when it cannot be read.
+double lastStep(const std::string& file) {
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(file, H5F_ACC_RDONLY);
+    H5::DataSet ds = f.openDataSet("/global/step");
+    const hsize_t n = ds.getSpace().getSimpleExtentNpoints();
+    if (n == 0) return 0;
+    std::vector<std::uint64_t> steps(n);
+    ds.read(steps.data(), H5::PredType::NATIVE_UINT64);
+    return double(steps.back());
+  } catch (const H5::Exception&) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+std::string diagnosticsResumeSource(const std::string& path) {
+  const std::string journal = path + ".ckpt";
+  std::error_code ec;
+  const bool has_journal = std::filesystem::exists(journal, ec);
+  if (!has_journal) return path;
+  if (!std::filesystem::exists(path, ec)) return journal;
+  // Both: a run killed between renaming its closed file and removing its journal; the newer wins.
+  return lastStep(journal) > lastStep(path) ? journal : path;
+}
+
 DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& resolved_scene)
     : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
@@ -125,9 +155,7 @@ DiagnosticsFile::DiagnosticsFile(const std::string& path, const std::string& res
   auto& m = *impl_;
   m.path = path;
   m.part = path + ".part";
-  // The journal of a run that did not close is newer than the last closed file.
-  const std::string journal = path + ".ckpt";
-  const std::string source = std::filesystem::exists(journal) ? journal : path;
+  const std::string source = diagnosticsResumeSource(path);
   if (!std::filesystem::exists(source)) {
     createDiagnostics(m, resolved_scene);
     return;

@@ -13,16 +13,19 @@
 
 namespace rbcflow {
 
+// The file a restart continues: `path`, or its journal `path`.ckpt when that holds later rows
+// (a run that did not close), whichever has the later last row when both exist.
+std::string diagnosticsResumeSource(const std::string& path);
+
 class DiagnosticsFile {
  public:
   // Creates `path`.part; `resolved_scene` (TOML text) is stored as the root attribute "scene".
   // Throws std::runtime_error naming the file when it cannot be created.
   DiagnosticsFile(const std::string& path, const std::string& resolved_scene);
-  // Continue the series of an existing `path` (a restarted run): its rows before step
-  // `first_new_step` are kept, later ones dropped, and new rows follow them. The journal
-  // `path`.ckpt, when there is one (a run that did not close), is newer than `path` and is
-  // continued instead. Without either file this starts a new one. Throws std::runtime_error naming the file when it is not
-  // a diagnostics file of this layout.
+  // Continue the series of an existing `path` or its journal (diagnosticsResumeSource; a
+  // restarted run): its rows before step `first_new_step` are kept, later ones dropped, and new
+  // rows follow them. Without either file this starts a new one. Throws std::runtime_error
+  // naming the file when it is not a diagnostics file of this layout.
   DiagnosticsFile(const std::string& path, const std::string& resolved_scene,
                   std::uint64_t first_new_step);
   ~DiagnosticsFile();
@@ -36,7 +39,7 @@ class DiagnosticsFile {
   // place). Throws std::runtime_error naming the file.
   void journal();
   // Record how the run ended (root attribute "status"), rename to the final name and remove the
-  // journal. (root attribute "status") and rename to the final name.
+  // journal.
   void close(const std::string& status);
 
   struct Impl;  // opaque: the HDF5 handles

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <unistd.h>
 #include <limits>
 #include <map>
 #include <tuple>
@@ -118,7 +119,13 @@ void checkSideVelocity(Report& r, const SideRef& ref, double expected_speed) {
 // The lattice must fill the domain exactly, resolve every walled extent and leave every
 // periodic extent long enough for a unique minimum image.
 void checkGeometry(Report& r, const SceneSpec& s, const Derived& d) {
-  // An empty lattice makes every other geometric check meaningless.
+  // A lattice too large to count, or an empty one, makes every other geometric check meaningless.
+  if (d.nx < 0 || d.ny < 0) {
+    r.add("domain", "the fluid lattice is too large to build: length / dx = " +
+                        approx(s.length / s.dx) + ", height / dx = " + approx(s.height / s.dx) +
+                        " (at most " + approx(double(kMaxParticles)) + " particles)");
+    return;
+  }
   if (d.nx == 0 || d.ny == 0) {
     r.add("domain",
           "empty domain: no fluid particle fits (length / dx = " + approx(s.length / s.dx) +
@@ -358,6 +365,16 @@ void checkCellInDomain(Report& r, const SceneSpec& s, std::size_t i, const Place
   const std::string name = "cells[" + std::to_string(i) + "]";
   const std::string key = name + ".center";
 
+  // On a periodic axis the centre lies in the domain's period (a centre 20 periods away would
+  // be wrapped silently and almost surely not where the user meant).
+  const Vec2 centre = s.cells[i].center;
+  if (s.left.type == SideType::Periodic && (centre.x() < 0 || centre.x() > s.length))
+    r.add(key, name + " centre x = " + formatNumber(centre.x()) + " m lies outside the periodic "
+                      "length [0, " + formatNumber(s.length) + "] m; give it inside the domain");
+  if (s.bottom.type == SideType::Periodic && (centre.y() < 0 || centre.y() > s.height))
+    r.add(key, name + " centre y = " + formatNumber(centre.y()) + " m lies outside the periodic "
+                      "height [0, " + formatNumber(s.height) + "] m; give it inside the domain");
+
   // Walls: the nearest node, and the wall it is nearest to.
   double nearest = std::numeric_limits<double>::infinity();
   const char* wall = "";
@@ -478,7 +495,76 @@ void checkCells(Report& r, const SceneSpec& s) {
       checkCellPair(r, s, i, j, placed[i], placed[j]);
 }
 
+// What a run costs and whether it can run at all: particle count and memory, finite and positive
+// derived quantities, a time that advances, bounded rows and frames, no duplicate fields.
+void checkResources(Report& r, const SceneSpec& s, const Derived& d) {
+  // Particles: the fluid lattice, the wall layers around it, and the membranes.
+  const double walls_x = s.left.type == SideType::Wall ? 2.0 * d.wall_layers * (d.ny + 2.0 * d.wall_layers) : 0;
+  const double walls_y = s.bottom.type == SideType::Wall ? 2.0 * d.wall_layers * d.nx : 0;
+  double particles = double(d.nx) * d.ny + walls_x + walls_y;
+  for (const CellSpec& c : s.cells) particles += c.nodes;
+  const double bytes = particles * kBytesPerParticle;
+  const double memory = physicalMemoryBytes();
+  if (particles > double(kMaxParticles))
+    r.add("domain.dx", "about " + approx(particles) + " particles: more than the " +
+                           approx(double(kMaxParticles)) + " rbcflow can index; raise dx or "
+                           "shrink the domain");
+  else if (memory > 0 && bytes > memory)
+    r.add("domain.dx", "about " + approx(particles) + " particles need about " +
+                           approx(bytes / 1e9) + " GB (" + approx(kBytesPerParticle) +
+                           " B each), more than this machine's " + approx(memory / 1e9) +
+                           " GB of memory; raise dx or shrink the domain");
+
+  // The sound speed and every step limit: finite and positive, or nothing can be stepped.
+  if (!(std::isfinite(d.c0) && d.c0 > 0))
+    r.add("sph.expected_speed", "the sound speed c0 = " + approx(d.c0) + " m/s is not a finite "
+                                "positive speed (from sph.expected_speed and sph.sound_speed_factor)");
+  const double limit = s.dt > 0 ? s.dt : d.limits.smallest();
+  if (!(std::isfinite(limit) && limit > 0))
+    r.add(s.dt > 0 ? "time.dt" : "sph.expected_speed",
+          "the time step would be " + approx(limit) + " s (the " + dtLimitName(d.limits.binding()) +
+              " limit): it must be finite and positive");
+  else {
+    // t must advance: a step below the rounding of the end time leaves t where it is.
+    if (limit < s.end_time * kMinStepPerEndTime)
+      r.add(s.dt > 0 ? "time.dt" : "time.end",
+            "a step of " + approx(limit) + " s is below " + approx(kMinStepPerEndTime) +
+                " of the end time " + formatNumber(s.end_time) +
+                " s: t would stop advancing in double precision");
+    else if (s.end_time / limit > kMaxSteps)
+      r.add(s.dt > 0 ? "time.dt" : "time.end",
+            "about " + approx(s.end_time / limit) + " steps of " + approx(limit) +
+                " s to reach " + formatNumber(s.end_time) + " s: more than " +
+                approx(kMaxSteps) + "; shorten time.end or raise dx");
+  }
+
+  // Output: rows and frames bounded, so that a tiny interval cannot fill the disk.
+  if (s.output_interval > 0) {
+    const double rows = s.end_time / s.output_interval;
+    const double frames = rows / std::max(1, s.frame_every);
+    if (rows > kMaxRows)
+      r.add("output.interval", "about " + approx(rows) + " diagnostics rows: more than " +
+                                   approx(kMaxRows) + "; raise output.interval");
+    else if ((s.vtk || s.h5_fields || s.render_frames) && frames > kMaxFrames)
+      r.add("output.frame_every",
+            "about " + approx(frames) + " frames of about " + approx(particles * 40 / 1e6) +
+                " MB each: more than " + approx(kMaxFrames) +
+                "; raise output.interval or output.frame_every, or turn the frames off");
+  }
+  std::vector<std::string> seen;
+  for (const std::string& f : splitFieldList(s.fields)) {
+    if (std::find(seen.begin(), seen.end(), f) != seen.end())
+      r.add("output.fields", "'" + f + "' is listed twice");
+    seen.push_back(f);
+  }
+}
+
 }  // namespace
+
+double physicalMemoryBytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? double(pages) * double(size) : 0;
+}
 
 // Ranges first; the semantic checks assume values inside them.
 // Output fields and the colouring field must be in the particle field table.
@@ -521,11 +607,15 @@ std::vector<SceneError> checkScene(const SceneSpec& s) {
   checkDrive(r, s);
   checkOutput(r, s);
 
-  // Geometry and resolution, then the stenosis and the cells placed in it.
+  // Geometry and resolution, what it costs, then the stenosis and the cells placed in it.
   const Derived d = derive(s);
   checkGeometry(r, s, d);
+  if (d.nx > 0 && d.ny > 0) checkResources(r, s, d);
   checkStenosis(r, s);
-  if (d.nx > 0 && d.ny > 0) checkCells(r, s);
+  if (s.cells.size() > kMaxCells)
+    r.add("cells", std::to_string(s.cells.size()) + " cells: at most " + std::to_string(kMaxCells));
+  else if (d.nx > 0 && d.ny > 0)
+    checkCells(r, s);
 
   // A fixed step within the stability limits of model.md §2.
   if (s.dt > 0 && s.dt > d.limits.smallest())

@@ -16,4 +16,16 @@ namespace rbcflow {
 // run only when those pass.
 std::vector<SceneError> checkScene(const SceneSpec& s);
 
+// The bounds checkScene enforces (README, "Errors").
+constexpr double kMaxParticles = 1e9;        // particle indices and counts stay far from 2^31
+constexpr double kBytesPerParticle = 600;    // measured 564 B per particle at rest (README Speed)
+constexpr double kMaxSteps = 1e10;           // years of stepping at today's speed
+constexpr double kMinStepPerEndTime = 1e-12; // 4500 times the rounding of t near the end time
+constexpr double kMaxRows = 1e7;             // diagnostics rows (about 1 GB of diagnostics.h5)
+constexpr double kMaxFrames = 1e5;           // frames (.vtp, fields.h5, PNG)
+constexpr std::size_t kMaxCells = 100;       // cells in a scene (the paper: up to 3)
+
+// This machine's physical memory [bytes]; 0 if unknown.
+double physicalMemoryBytes();
+
 }  // namespace rbcflow

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <utility>
 
+#include "solver/file_io.hpp"
 #include "solver/scene_params.hpp"
 
 namespace rbcflow {
@@ -442,14 +443,9 @@ ParseResult parseSceneFile(const std::string& path, const std::vector<std::strin
         std::nullopt,
         {{path, 0, 0, "", "cannot read the scene file: " + std::generic_category().message(err)}}};
   };
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return failure(errno);
-  std::string text;
-  char buf[8192];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
-  const int err = std::ferror(f) ? errno : 0;
-  std::fclose(f);
-  if (err) return failure(err);
+  std::string text, error;
+  if (!readTextFile(path, kMaxTextFileBytes, text, error))
+    return ParseResult{std::nullopt, {{path, 0, 0, "", "cannot read the scene file: " + error}}};
   return parseSceneString(text, path, overrides);
 }
 

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <set>
 
+#include "solver/file_io.hpp"
+
 namespace rbcflow {
 
 namespace {
@@ -62,8 +64,16 @@ std::string findingsSectionList() {
 StudyResult parseStudyFile(const std::string& path) {
   StudyResult r;
   toml::table t;
+  std::string text, error;
+  if (!readTextFile(path, kMaxTextFileBytes, text, error)) {
+    SceneError err;
+    err.file = path;
+    err.reason = "cannot read the study file: " + error;
+    r.errors.push_back(err);
+    return r;
+  }
   try {
-    t = toml::parse_file(path);
+    t = toml::parse(std::string_view(text), std::string_view(path));
   } catch (const toml::parse_error& e) {
     SceneError err;
     err.file = path;

@@ -81,25 +81,60 @@ TEST(CellRoles, NameCellsByTheirPlaceInTheFlow) {
   EXPECT_EQ(cellRoles({3, 13, 8}), (std::vector<std::string>{"trailing", "leading", "middle"}));
 }
 
-// §3.3 c: the paper's 4.5 µm at 0.4 ms with its ±0.5 µm (the paper's own rounding).
-TEST(Findings, TheGapFindingPassesWithinHalfAMicronOfThePaper) {
-  EXPECT_EQ(find(checkFindings("3.3", spacingRuns(4.9)), "§3.3 c").verdict, Finding::Verdict::Pass);
-  EXPECT_EQ(find(checkFindings("3.3", spacingRuns(4.1)), "§3.3 c").verdict, Finding::Verdict::Pass);
-  const Finding f = find(checkFindings("3.3", spacingRuns(5.1)), "§3.3 c");
+// §3.3 c: the paper's 4.5 µm at 0.4 ms within ±0.25 µm (it states the gap to the nearest 0.5 µm).
+TEST(Findings, TheGapFindingPassesWithinAQuarterMicronOfThePaper) {
+  EXPECT_EQ(find(checkFindings("3.3", spacingRuns(4.7)), "§3.3 c").verdict, Finding::Verdict::Pass);
+  EXPECT_EQ(find(checkFindings("3.3", spacingRuns(4.3)), "§3.3 c").verdict, Finding::Verdict::Pass);
+  const Finding f = find(checkFindings("3.3", spacingRuns(4.8)), "§3.3 c");
   EXPECT_EQ(f.verdict, Finding::Verdict::Fail);
-  EXPECT_NE(f.numbers.find("5.10 µm"), std::string::npos) << f.numbers;
+  EXPECT_NE(f.numbers.find("4.80 µm"), std::string::npos) << f.numbers;
 }
 
-// Runs that stop before the paper's time cannot decide a number stated at that time.
-TEST(Findings, RunsShorterThanThePapersTimeAreNotRunForItsNumbers) {
+// §3.4 with the leading K_b varied: keyed by its ratio to the other cell's K_b, so that a sweep
+// at another spacing (stiffnesses rescaled by atResolution) is read the same; and a comparison
+// of the softest against the healthy cell needs a softer run, not the healthy one twice.
+TEST(Findings, StiffnessRunsAreKeyedByTheirRatioAndNeedBothSides) {
+  auto run = [](double ratio, double scale, double lead_di, double trail_di, double v) {
+    StudyRun r = makeRun("x" + std::to_string(ratio), {3, 8},
+                         {std::vector<double>(5, trail_di), std::vector<double>(5, lead_di)},
+                         {std::vector<double>(5, v), std::vector<double>(5, v + 1)});
+    r.spec->cells[0].k_b = 5e-10 * scale;
+    r.spec->cells[1].k_b = 5e-10 * scale * ratio;
+    return r;
+  };
+  // At half the nodes (stiffness scale 0.5) the ratios are still 0.01, 1 and 50.
+  const std::vector<StudyRun> runs = {run(0.01, 0.5, 1.0, 0.63, 80), run(1, 0.5, 0.9, 0.63, 80),
+                                      run(50, 0.5, 0.3, 0.50, 75)};
+  const auto f = checkFindings("3.4-leading", runs);
+  EXPECT_EQ(find(f, "§3.4 a").verdict, Finding::Verdict::Pass) << find(f, "§3.4 a").numbers;
+  EXPECT_EQ(find(f, "§3.4 b").verdict, Finding::Verdict::Pass) << find(f, "§3.4 b").numbers;
+  // Without the softer run, nothing is decided against the healthy run itself.
+  const auto g = checkFindings("3.4-leading", {run(1, 0.5, 0.9, 0.63, 80), run(10, 0.5, 0.5, 0.6, 78),
+                                               run(50, 0.5, 0.3, 0.50, 75)});
+  for (const Finding& x : g) EXPECT_EQ(x.verdict, Finding::Verdict::NotRun) << x.id << ": " << x.numbers;
+}
+
+// Runs that stop before the paper's time decide nothing about the paper: every finding is "not
+// run", though the numbers at the runs' end are shown.
+TEST(Findings, RunsShorterThanThePapersTimeDecideNothing) {
   const auto f = checkFindings("3.3", spacingRuns(4.5, 0.3));
-  EXPECT_EQ(find(f, "§3.3 c").verdict, Finding::Verdict::NotRun);
-  EXPECT_EQ(find(f, "§3.3 d").verdict, Finding::Verdict::NotRun);
-  EXPECT_EQ(find(f, "§3.3 h").verdict, Finding::Verdict::NotRun);  // needs 0.7 ms
-  // The orderings are still checked, at the runs' end, and say so.
+  for (const Finding& x : f)
+    if (x.id != "§3.3 g")  // the paper's Fig. 13 is at 0.3 ms, which these runs reach
+      EXPECT_EQ(x.verdict, Finding::Verdict::NotRun) << x.id << ": " << x.numbers;
+  EXPECT_NE(find(f, "§3.3 g").verdict, Finding::Verdict::NotRun);
   const Finding& a = find(f, "§3.3 a");
-  EXPECT_EQ(a.verdict, Finding::Verdict::Pass) << a.numbers;
   EXPECT_NE(a.numbers.find("the runs' end"), std::string::npos) << a.numbers;
+  // The same runs to 0.4 ms decide it.
+  EXPECT_EQ(find(checkFindings("3.3", spacingRuns(4.5)), "§3.3 a").verdict, Finding::Verdict::Pass);
+}
+
+// A trend over the variations with one of them missing is not a trend.
+TEST(Findings, ATrendWithAVariationMissingIsNotRun) {
+  auto runs = spacingRuns(4.5);
+  runs[1].diag.reset();  // l2 = 5 um did not complete
+  const Finding a = find(checkFindings("3.3", runs), "§3.3 a");
+  EXPECT_EQ(a.verdict, Finding::Verdict::NotRun);
+  EXPECT_EQ(a.numbers.rfind("2 of 3 runs complete", 0), 0u) << a.numbers;
 }
 
 // §3.1: the ordering must hold at every row from 0.1 ms; one row against it fails it.
