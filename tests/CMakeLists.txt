@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(rbcflow_tests
   test_capillary.cpp
+  test_bounds.cpp
   test_cells.cpp
   test_cli.cpp
   test_eos.cpp
