@@ -140,7 +140,8 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
       }
       j.resolved = sceneIdentity(*spec);
       const Derived d = derive(*spec);
-      j.cost = double(d.nx) * d.ny * spec->end_time / d.limits.smallest();
+      const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
+      j.cost = double(d.nx) * d.ny * spec->end_time / dt;
       plan.jobs.push_back(std::move(j));
     }
   }

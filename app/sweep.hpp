@@ -38,7 +38,8 @@ struct SweepJob {
   std::filesystem::path dir;  // run folder: DIR/<variation>, or DIR/<study>/<variation>
   std::string resolved;       // the resolved scene, less its source comment: what the folder
                               // must hold (sceneIdentity)
-  double cost = 0;            // expected particle-steps (fluid lattice x end time / dt limit)
+  double cost = 0;            // expected particle-steps (fluid lattice x end time / dt: the
+                              // fixed step, or the limit at rest)
   int same_as = -1;           // an earlier job with the same resolved scene: its folder is shared
 };
 
