@@ -192,6 +192,22 @@ int runCommand(const RunOptions& o) {
   }
   const std::string resolved = writeSceneToml(*spec);
 
+  // A run folder belongs to its run: a new run, or a restart of another run, does not replace
+  // what a folder holds unless told to.
+  const std::string run_id = ckpt && !ckpt->run_id.empty() ? ckpt->run_id : newRunId();
+  if (const auto existing = folderRunId(out); existing && !o.overwrite) {
+    const bool own = ckpt && *existing == ckpt->run_id;
+    if (!own) {
+      std::fprintf(stderr, "rbcflow: %s holds the output of run %s; this is %s %s. Use another "
+                   "--out, or --overwrite to replace it\n", out.c_str(),
+                   existing->empty() ? "(written before run ids)" : existing->c_str(),
+                   ckpt ? "a restart of run" : "the new run",
+                   ckpt ? (ckpt->run_id.empty() ? "(written before run ids)" : ckpt->run_id.c_str())
+                        : run_id.c_str());
+      return kExitBadInput;
+    }
+  }
+
   Simulation sim(*spec);
   std::optional<RunOutput::Resume> resume;
   if (ckpt) {
@@ -217,12 +233,12 @@ int runCommand(const RunOptions& o) {
   const std::uint64_t every_row = std::uint64_t(spec->frame_every);
   if (ckpt) resume = RunOutput::Resume{sim.stepCount(), sim.time(),
                                        std::size_t((first_row + every_row - 1) / every_row)};
-  RunOutput output(out, *spec, resolved, resume);
+  RunOutput output(out, *spec, resolved, resume, run_id);
   // Only now that the folder is known to be this scene's: a state file from an earlier failed
   // run would look like this run's, and the resolved scene is this run's.
   if (o.restart.empty() || !fs::equivalent(o.restart, out / "last_good.h5", ec))
     fs::remove(out / "last_good.h5", ec);
-  writeTextAtomically(out / "scene.resolved.toml", resolved);
+  writeTextAtomically(out / "scene.resolved.toml", "# Run " + run_id + "\n" + resolved);
   const std::uint64_t fingerprint = sceneFingerprint(resolved);
   if (!o.quiet) std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
                ckpt ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,
@@ -278,7 +294,7 @@ int runCommand(const RunOptions& o) {
   if (!ok) {
     const Failure& f = *sim.failure();
     emit(k);
-    output.checkpoint({resolved, "diverged: " + f.message(), sim.lastGood(), sim.particles().kind},
+    output.checkpoint({resolved, "diverged: " + f.message(), sim.lastGood(), sim.particles().kind, run_id},
                       "last_good.h5");
     output.close("diverged: " + f.message());
     plotsAndMovie(out, *spec, false);

@@ -49,6 +49,7 @@ struct RunOptions {
   // (the caller owns SIGINT/SIGTERM/SIGHUP).
   const std::atomic<bool>* stop = nullptr;
   double checkpoint_seconds = 0;  // > 0: also a checkpoint every this many wall seconds
+  bool overwrite = false;  // replace another run's output in `out` (else exit 2 naming both)
 };
 int runCommand(const RunOptions& o);
 

@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   c_run->add_flag("--frames", run.frames, "Render PNG frames into OUT/frames (render.frames)");
   c_run->add_flag("--movie", run.movie, "Render frames and encode OUT/movie.mp4 (render.movie)");
   c_run->add_option("--out", run.out, "Output folder (default: out/<scene name>)");
+  c_run->add_flag("--overwrite", run.overwrite,
+                  "Replace the output of another run in the folder (else refused with exit 2)");
   c_run->add_option("--set", run.overrides, "Override a scene key: key.path=value (repeatable)");
   c_run->add_option("--dx", run.dx,
                     "Run at this particle spacing [m]: membrane nodes scale with it, their "

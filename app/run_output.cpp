@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <random>
 #include <stdexcept>
 
 #include <vtkPolyData.h>
@@ -59,9 +61,40 @@ DiagnosticsFile openDiagnostics(const fs::path& dir, const SceneSpec& spec,
 }
 }  // namespace
 
+std::string newRunId() {
+  const std::time_t t = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::gmtime(&t));
+  std::random_device rd;
+  char id[64];
+  std::snprintf(id, sizeof id, "%s-%08x", stamp, static_cast<unsigned>(rd()));
+  return id;
+}
+
+std::optional<std::string> folderRunId(const fs::path& dir) {
+  std::optional<std::string> found;
+  H5::Exception::dontPrint();
+  for (const char* name : {"diagnostics.h5", "diagnostics.h5.ckpt", "diagnostics.h5.part", "checkpoint.h5"}) {
+    std::error_code ec;
+    if (!fs::is_regular_file(dir / name, ec)) continue;
+    if (!found) found = "";
+    try {
+      H5::H5File f((dir / name).string(), H5F_ACC_RDONLY);
+      if (!f.attrExists("run_id")) continue;
+      H5::Attribute a = f.openAttribute("run_id");
+      std::string id;
+      a.read(a.getStrType(), id);
+      return id;
+    } catch (const H5::Exception&) {  // a .part left by a killed run may not open
+    }
+  }
+  return found;
+}
+
 RunOutput::RunOutput(const fs::path& dir, const SceneSpec& spec, const std::string& scene,
-                     std::optional<Resume> resume)
-    : dir_(dir), scene_(scene), diag_(openDiagnostics(dir, spec, scene, resume)) {
+                     std::optional<Resume> resume, const std::string& run_id)
+    : dir_(dir), scene_(scene), run_id_(run_id), diag_(openDiagnostics(dir, spec, scene, resume)) {
+  if (!run_id_.empty()) diag_.setRunId(run_id_);
   const std::vector<std::string> fields = splitFieldList(spec.fields);
   if (spec.vtk) {
     vtp_ = std::make_unique<render::VtpSeries>(dir, fields);
@@ -127,6 +160,7 @@ void RunOutput::writePng(const FrameSnapshot& s) {
 // The rows so far go to the diagnostics journal first, so that whichever checkpoint a restart
 // finds, the journal holds at least every row before it.
 void RunOutput::checkpoint(Checkpoint c, const std::string& name) {
+  c.run_id = run_id_;
   thread_.post([this, path = (dir_ / name).string(), c = std::move(c)] {
     diag_.journal();
     writeCheckpoint(path, c);

@@ -25,6 +25,12 @@
 
 namespace rbcflow::app {
 
+// A new run's id: UTC time and 32 random bits, "20261216-194512-3fa2b1c4".
+std::string newRunId();
+// The id of the run whose output `dir` holds (diagnostics.h5, its journal or .part, or
+// checkpoint.h5): nullopt when it holds none, "" for output written before run ids.
+std::optional<std::string> folderRunId(const std::filesystem::path& dir);
+
 class RunOutput {
  public:
   // Opens the files in `dir` (created if missing). With `resume` (the checkpoint's step and
@@ -35,7 +41,7 @@ class RunOutput {
     std::size_t frames;  // frames the run wrote before that point (PNG numbering continues)
   };
   RunOutput(const std::filesystem::path& dir, const SceneSpec& spec, const std::string& scene,
-            std::optional<Resume> resume);
+            std::optional<Resume> resume, const std::string& run_id = "");
   ~RunOutput();
 
   // A diagnostics row only.
@@ -43,7 +49,7 @@ class RunOutput {
   // A diagnostics row and a frame for every frame writer.
   void frame(FrameSnapshot s);
   // Write `c` to checkpoint.h5 (or `name` in the folder), replacing the previous one, after the
-  // diagnostics rows so far are made durable (DiagnosticsFile::journal).
+  // diagnostics rows so far are made durable (DiagnosticsFile::journal); it takes the run's id.
   void checkpoint(Checkpoint c, const std::string& name = "checkpoint.h5");
   // Rethrow a writer error, if any.
   void check() { thread_.check(); }
@@ -61,6 +67,7 @@ class RunOutput {
 
   std::filesystem::path dir_;
   std::string scene_;
+  std::string run_id_;  // stamped on the diagnostics and every checkpoint
   DiagnosticsFile diag_;
   std::unique_ptr<render::VtpSeries> vtp_;
   std::unique_ptr<FieldsFile> fields_;

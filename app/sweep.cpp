@@ -261,6 +261,7 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
     run.scene = job.scene;
     run.overrides = job.overrides;
     run.dx = job.dx;
+    run.overwrite = true;  // the folder holds no run of this job that could continue
     r["start"] = "fresh";
   }
   const auto t0 = Clock::now();

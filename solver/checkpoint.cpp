@@ -132,6 +132,7 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     writeAttr(f, "last_dt", H5::PredType::NATIVE_DOUBLE, s.last_dt);
     writeAttr(f, "last_limit", H5::PredType::NATIVE_INT, static_cast<int>(s.last_limit));
     writeAttr(f, "vmax", H5::PredType::NATIVE_DOUBLE, s.vmax);
+    if (!c.run_id.empty()) setTextAttr(f, "run_id", c.run_id);
     writeArray(f, "position", s.x.data()->data(), n, 2, "m");
     writeArray(f, "velocity", s.v.data()->data(), n, 2, "m/s");
     writeArray(f, "acceleration", s.a.data()->data(), n, 2, "m/s^2");
@@ -193,6 +194,7 @@ Checkpoint readCheckpoint(const std::string& path) {
     if (sceneFingerprint(c.scene) != r.attr<std::uint64_t>("scene_fingerprint", H5::PredType::NATIVE_UINT64))
       r.fail("damaged checkpoint: the scene text does not match its fingerprint");
     c.status = r.text("status");
+    if (r.hasAttr("run_id")) c.run_id = r.text("run_id");
     DynamicState& s = c.state;
     s.step = r.attr<std::uint64_t>("step", H5::PredType::NATIVE_UINT64);
     s.t = r.attr<double>("t", H5::PredType::NATIVE_DOUBLE);

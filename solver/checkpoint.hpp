@@ -15,6 +15,7 @@ struct Checkpoint {
   std::string status;  // why it was written: "periodic", "interrupted", "diverged", "final"
   DynamicState state;
   std::vector<Kind> kind;  // per particle, to check that the state fits the scene
+  std::string run_id;      // the run it belongs to ("" in checkpoints written before run ids)
 };
 
 // The checkpoint of `sim` now (a copy: it can be written on another thread).

@@ -259,6 +259,15 @@ void DiagnosticsFile::append(const GlobalDiagnostics& g, const std::vector<CellD
   }
 }
 
+void DiagnosticsFile::setRunId(const std::string& id) {
+  try {
+    H5::Exception::dontPrint();
+    setTextAttr(impl_->file, "run_id", id);
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(impl_->part + ": cannot write the run id (" + e.getDetailMsg() + ")");
+  }
+}
+
 void DiagnosticsFile::journal() {
   auto& m = *impl_;
   if (m.file.getId() < 0 || m.failed) return;

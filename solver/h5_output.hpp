@@ -35,6 +35,8 @@ class DiagnosticsFile {
   // Append one row to every series of /global (and of /cells/cell_<k> for each cell) and flush
   // it to disk. The number of cells must not change between rows.
   void append(const GlobalDiagnostics& g, const std::vector<CellDiagnostics>& cells = {});
+  // Record the run this file belongs to (root attribute "run_id").
+  void setRunId(const std::string& id);
   // Copy the rows written so far to the journal `path`.ckpt (flushed, fsync'ed, renamed into
   // place). Throws std::runtime_error naming the file.
   void journal();

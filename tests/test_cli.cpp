@@ -311,14 +311,52 @@ TEST(Cli, RestartIntoAnotherScenesFolderIsRefused) {
   ASSERT_EQ(run("run " + kScenes + "poiseuille.toml --set time.end=0.03 --set domain.length=5e-4 --out " + b.string()), 0);
   const fs::path log = scratch("scene_log") / "log";
   const std::string b_scene = text(b / "scene.resolved.toml");
+  // Another run's folder: refused before anything is written, naming both runs.
   EXPECT_EQ(exitCode(start({"run", "--restart", (a / "checkpoint.h5").string(), "--set",
-                            "time.end=0.06", "--out", b.string()}, log)), 1);
+                            "time.end=0.06", "--out", b.string()}, log)), 2);
+  EXPECT_NE(text(log).find("holds the output of run " + rootAttribute(b / "diagnostics.h5", "run_id")),
+            std::string::npos) << text(log);
+  EXPECT_NE(text(log).find(rootAttribute(a / "checkpoint.h5", "run_id")), std::string::npos) << text(log);
+  // Even with --overwrite, files of another scene are not continued.
+  EXPECT_EQ(exitCode(start({"run", "--restart", (a / "checkpoint.h5").string(), "--set",
+                            "time.end=0.06", "--out", b.string(), "--overwrite"}, log)), 1);
   EXPECT_NE(text(log).find("written by another scene"), std::string::npos) << text(log);
   // The other run's files are untouched.
   EXPECT_EQ(rootAttribute(b / "diagnostics.h5", "status"), "complete");
   EXPECT_EQ(text(b / "scene.resolved.toml"), b_scene);
   // Its own folder continues, with a later end time.
   EXPECT_EQ(run("run --restart " + (a / "checkpoint.h5").string() + " --set time.end=0.06"), 0);
+}
+
+// A run folder belongs to its run: a second run of the same scene, or a restart of another run
+// of it, into a folder that holds a run is refused with exit 2 naming both, and its files are
+// left as they were; --overwrite replaces it. Every file of a run carries its id.
+TEST(Cli, AFolderHoldingAnotherRunOfTheSameSceneIsRefused) {
+  const fs::path r1 = scratch("own_r1"), k2 = scratch("own_k2");
+  const std::string scene = kScenes + "couette.toml --set time.end=0.03";
+  ASSERT_EQ(run("run " + scene + " --out " + r1.string()), 0);
+  ASSERT_EQ(run("run " + scene + " --out " + k2.string()), 0);
+  const std::string id1 = rootAttribute(r1 / "diagnostics.h5", "run_id");
+  const std::string id2 = rootAttribute(k2 / "diagnostics.h5", "run_id");
+  EXPECT_NE(id1, id2);
+  EXPECT_EQ(rootAttribute(r1 / "checkpoint.h5", "run_id"), id1);
+  EXPECT_EQ(text(r1 / "scene.resolved.toml").rfind("# Run " + id1 + "\n", 0), 0u);
+  const auto rows = datasetBytes(k2 / "diagnostics.h5", "/global/step");
+  const fs::path log = scratch("own_log") / "log";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run", "--restart", (r1 / "checkpoint.h5").string(), "--set",
+                                 "time.end=0.06", "--out", k2.string()},
+        std::vector<std::string>{"run", kScenes + "couette.toml", "--set", "time.end=0.03", "--out", k2.string()}}) {
+    EXPECT_EQ(exitCode(start(args, log)), 2);
+    EXPECT_NE(text(log).find("holds the output of run " + id2), std::string::npos) << text(log);
+    EXPECT_EQ(datasetBytes(k2 / "diagnostics.h5", "/global/step"), rows);
+    EXPECT_EQ(rootAttribute(k2 / "diagnostics.h5", "run_id"), id2);
+  }
+  // Its own folder continues; --overwrite replaces another's.
+  EXPECT_EQ(run("run --restart " + (r1 / "checkpoint.h5").string() + " --set time.end=0.06"), 0);
+  EXPECT_EQ(rootAttribute(r1 / "diagnostics.h5", "run_id"), id1);
+  EXPECT_EQ(run("run " + scene + " --out " + k2.string() + " --overwrite"), 0);
+  EXPECT_NE(rootAttribute(k2 / "diagnostics.h5", "run_id"), id2);
 }
 
 // Output issue, "done when": a run with cells and --movie leaves a .pvd series, diagnostics.h5,
