@@ -45,6 +45,7 @@ std::string Failure::message() const {
   o << reason << ": " << kindName(kind) << " particle " << index << " at (" << x.x() << ", "
     << x.y() << ") m, step " << step << ", t = " << t << " s; largest force term " << largest_term
     << " (" << largest_term_value << " m/s^2)";
+  if (!remedy.empty()) o << "; try: " << remedy;
   return o.str();
 }
 
@@ -910,7 +911,7 @@ bool Simulation::healthStage() {
   for (std::size_t i = 0; i < nf; ++i) {
     const Vec2& x = p_.x[i];
     if (!x.allFinite() || !p_.v[i].allFinite() || !p_.a[i].allFinite() ||
-        !std::isfinite(p_.rho[i])) {
+        !std::isfinite(p_.rho[i]) || !std::isfinite(p_.p[i])) {
       failure_ = describe(i, "non-finite state");
       return false;
     }
@@ -933,6 +934,12 @@ bool Simulation::healthStage() {
       return false;
     }
   }
+  // Wall particles carry a density and a pressure too: a state with a non-finite one is not good.
+  for (std::size_t i = nf; i < p_.size(); ++i)
+    if (!std::isfinite(p_.rho[i]) || !std::isfinite(p_.p[i])) {
+      failure_ = describe(i, "non-finite state");
+      return false;
+    }
   return true;
 }
 
@@ -974,6 +981,15 @@ Failure Simulation::describe(std::size_t i, const std::string& reason) const {
                                       [](auto& a, auto& b) { return a.second < b.second; });
   f.largest_term = best->first;
   f.largest_term_value = best->second;
+  // The usual cure for each kind of failure, with this scene's values.
+  std::ostringstream cure;
+  if (reason == "density deviation" || reason == "entered a wall")
+    cure << "a stiffer fluid, sph.sound_speed_factor above its " << spec_.sound_speed_factor
+         << " (c0 = " << d_.c0 << " m/s), or a smaller time.cfl";
+  else
+    cure << "a smaller time.cfl (now " << spec_.cfl << ")"
+         << (spec_.dt > 0 ? " or time.dt" : "") << ", or a smaller dx";
+  f.remedy = cure.str();
   return f;
 }
 

@@ -49,6 +49,7 @@ struct Failure {
   double t = 0;
   std::string largest_term;  // "pressure", "viscous", "body_force"
   double largest_term_value = 0;  // |acceleration| of that term [m/s^2]
+  std::string remedy;        // what usually lets such a scene run, naming the keys
   std::string message() const;
 };
 

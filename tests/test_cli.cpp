@@ -114,6 +114,12 @@ TEST(Cli, NumericalFailureExitsThreeAndKeepsTheLastGoodState) {
   ASSERT_TRUE(fs::exists(out / "diagnostics.h5"));
   EXPECT_EQ(rootAttribute(out / "diagnostics.h5", "status").rfind("diverged: density deviation", 0),
             0u);
+  // The message says what usually cures it, with this scene's values.
+  EXPECT_NE(rootAttribute(out / "diagnostics.h5", "status").find("try: a stiffer fluid, sph.sound_speed_factor above"),
+            std::string::npos) << rootAttribute(out / "diagnostics.h5", "status");
+  // The last good state passes the checks a restart makes (every value finite, densities > 0):
+  // the restart runs, and fails again as the first run did (exit 3, not 2).
+  EXPECT_EQ(run("run --restart " + (out / "last_good.h5").string() + set), 3);
 }
 
 TEST(Cli, CtrlCStopsCleanlyWithValidFiles) {
