@@ -12,6 +12,8 @@ endif()
 option(RBCFLOW_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 option(RBCFLOW_TESTS "Build the test suite" ON)
 option(RBCFLOW_GUI "Build the interactive window, rbcflow gui (GLFW, Dear ImGui)" ON)
+option(RBCFLOW_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RBCFLOW_FUZZ "Build only the solver and its libFuzzer targets (clang; tests/fuzz)" OFF)
 
 # Every dependency is a Debian 12 package; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -45,6 +47,22 @@ add_compile_options(-Wall -Wextra)
 add_compile_options(-fno-math-errno)
 if(RBCFLOW_NATIVE)
   add_compile_options(-march=native)
+endif()
+
+# Sanitizers: every error stops the program (UBSan would only print otherwise).
+if(RBCFLOW_SANITIZE OR RBCFLOW_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(RBCFLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RBCFLOW_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_subdirectory(solver)
+  add_subdirectory(tests/fuzz)
+  return()
 endif()
 
 add_subdirectory(solver)

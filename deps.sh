@@ -9,6 +9,7 @@ packages=(
   libvtk9-dev libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth ffmpeg
   libglfw3-dev libimgui-dev libstb-dev xdotool
   libopenmpi-dev openmpi-bin chromium python3-h5py python3-numpy
+  clang libclang-rt-14-dev libomp-dev
 )
 missing=()
 for p in "${packages[@]}"; do

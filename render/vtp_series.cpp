@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -85,23 +84,6 @@ std::size_t VtpSeries::resumeBefore(double t) {
   for (const SeriesEntry& e : readSeriesIndex(index_).value_or(std::vector<SeriesEntry>{}))
     if (e.t < t) entries_.push_back(e);
   return entries_.size();
-}
-
-std::optional<std::vector<SeriesEntry>> readSeriesIndex(const fs::path& index) {
-  std::ifstream f(index);
-  if (!f) return std::nullopt;
-  // Only the lines VtpSeries writes: <DataSet timestep="..." part="0" file="..."/>.
-  const std::regex entry(R"re(<DataSet timestep="([^"]+)" part="0" file="([^"]+)"/>)re");
-  std::vector<SeriesEntry> entries;
-  std::string line;
-  while (std::getline(f, line)) {
-    std::smatch m;
-    if (!std::regex_search(line, m, entry)) continue;
-    char* end = nullptr;
-    const double te = std::strtod(m[1].str().c_str(), &end);
-    if (end && *end == '\0') entries.push_back({te, m[2].str()});
-  }
-  return entries;
 }
 
 vtkSmartPointer<vtkPolyData> readFrameFile(const fs::path& vtp) {

@@ -11,21 +11,16 @@
 
 #include <vtkSmartPointer.h>
 
+#include "solver/series_index.hpp"
 #include "solver/snapshot.hpp"
 
 class vtkPolyData;
 
 namespace rbcflow::render {
 
-// One frame listed in a series index.
-struct SeriesEntry {
-  double t;          // physical time [s]
-  std::string file;  // relative to the index
-};
-
-// The frames listed in a series.pvd written by VtpSeries, in order (other lines are ignored);
-// nullopt if the index cannot be opened.
-std::optional<std::vector<SeriesEntry>> readSeriesIndex(const std::filesystem::path& index);
+// The index's entries and reader (solver/series_index.hpp), under the renderer's names too.
+using rbcflow::SeriesEntry;
+using rbcflow::readSeriesIndex;
 
 // Read one frame file written by VtpSeries. Throws std::runtime_error naming the file when it is
 // missing, unreadable or not an rbcflow frame.

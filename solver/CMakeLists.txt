@@ -11,6 +11,7 @@ add_library(rbcflow_solver
   scene_parse.cpp
   scene_check.cpp
   scene_write.cpp
+  series_index.cpp
   simulation.cpp
   snapshot.cpp
   study.cpp
