@@ -6,13 +6,17 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
 #include "solver/file_io.hpp"
 #include "solver/h5_text.hpp"
+#include "solver/scene_check.hpp"
 #include "solver/snapshot.hpp"
 
 namespace rbcflow {
@@ -20,7 +24,19 @@ namespace rbcflow {
 namespace {
 
 constexpr const char* kFormat = "rbcflow checkpoint";
-constexpr int kVersion = 1;
+// Version 2: the file starts with a user block that holds a checksum of the rest, checked before
+// HDF5 reads any of it (HDF5 itself is not safe against damaged files: a fuzzed one made it read
+// freed memory).
+constexpr int kVersion = 2;
+constexpr std::size_t kUserBlock = 512;
+constexpr const char* kMagic = "rbcflow checkpoint v2\n";
+
+// FNV-1a over bytes.
+std::uint64_t fnv1a(const unsigned char* b, std::size_t n) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
 
 template <class T>
 void writeAttr(H5::H5Object& obj, const char* name, const H5::PredType& type, const T& value) {
@@ -29,10 +45,7 @@ void writeAttr(H5::H5Object& obj, const char* name, const H5::PredType& type, co
 
 // FNV-1a over an array's bytes: each dataset carries it, so that a flipped byte is found on load.
 std::uint64_t checksum(const double* data, std::size_t count) {
-  std::uint64_t h = 14695981039346656037ull;
-  const auto* b = reinterpret_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < count * sizeof(double); ++i) h = (h ^ b[i]) * 1099511628211ull;
-  return h;
+  return fnv1a(reinterpret_cast<const unsigned char*>(data), count * sizeof(double));
 }
 
 void writeArray(H5::H5File& f, const char* name, const double* data, hsize_t rows, hsize_t cols,
@@ -153,9 +166,16 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
     f.flush(H5F_SCOPE_GLOBAL);
     const ssize_t size = H5Fget_file_image(f.getId(), nullptr, 0);
     if (size <= 0) throw H5::FileIException("H5Fget_file_image", "no file image");
-    image.resize(std::size_t(size));
-    H5Fget_file_image(f.getId(), image.data(), image.size());
+    // A user block in front of the HDF5 image (as h5jam makes one; HDF5 finds its superblock at
+    // 512): the magic line and the checksum of the image.
+    image.resize(kUserBlock + std::size_t(size));
+    H5Fget_file_image(f.getId(), image.data() + kUserBlock, std::size_t(size));
     f.close();
+    const auto* rest = reinterpret_cast<const unsigned char*>(image.data()) + kUserBlock;
+    char header[kUserBlock] = {};
+    std::snprintf(header, sizeof header, "%sfnv1a64 %016llx bytes %zu\n", kMagic,
+                  static_cast<unsigned long long>(fnv1a(rest, std::size_t(size))), std::size_t(size));
+    std::copy(header, header + kUserBlock, image.begin());
   } catch (const H5::Exception& e) {
     throw std::runtime_error(part + ": cannot build checkpoint (" + e.getDetailMsg() + ")");
   }
@@ -172,8 +192,37 @@ void writeCheckpoint(const std::string& path, const Checkpoint& c) {
   renameIntoPlace(part, path);
 }
 
+// The file's user block says it is a checkpoint of this version, and its checksum matches the
+// rest of the file; only then does HDF5 read it.
+void checkFileChecksum(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + ": not a regular file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  const double memory = physicalMemoryBytes();
+  if (ec || (memory > 0 && double(size) > memory))
+    throw std::runtime_error(path + ": larger than this machine's memory");
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() <= kUserBlock || bytes.compare(0, std::strlen(kMagic), kMagic) != 0) {
+    if (bytes.compare(0, 8, "\x89HDF\r\n\x1a\n") == 0)
+      throw std::runtime_error(path + ": not an rbcflow checkpoint of format version " +
+                               std::to_string(kVersion) + " (an HDF5 file without its checksum "
+                               "header; checkpoints of version 1 are not read)");
+    throw std::runtime_error(path + ": not an HDF5 file, or damaged (no rbcflow checkpoint header)");
+  }
+  unsigned long long stored = 0;
+  std::size_t length = 0;
+  if (std::sscanf(bytes.c_str() + std::strlen(kMagic), "fnv1a64 %llx bytes %zu", &stored, &length) != 2 ||
+      length != bytes.size() - kUserBlock ||
+      stored != fnv1a(reinterpret_cast<const unsigned char*>(bytes.data()) + kUserBlock, length))
+    throw std::runtime_error(path + ": damaged checkpoint: the file does not match its checksum "
+                             "(truncated, or bytes changed)");
+}
+
 Checkpoint readCheckpoint(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such checkpoint file");
+  checkFileChecksum(path);
   H5::Exception::dontPrint();
   H5::H5File f;
   try {

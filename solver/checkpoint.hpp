@@ -1,6 +1,8 @@
 // Checkpoints: the resolved scene and the complete dynamic state of a run in one HDF5 file.
 // Restoring one into a Simulation built from its scene continues the run bitwise as if it had
-// never stopped. Written under a temporary name and renamed when complete.
+// never stopped. Written under a temporary name and renamed when complete. The file is a 512-byte
+// header (magic line, FNV-1a checksum and length of the rest) followed by the HDF5 image, which
+// HDF5 finds there as it finds a user block; readCheckpoint checks the header before HDF5 opens it.
 #pragma once
 
 #include <string>

@@ -7,6 +7,7 @@
 #include <H5Cpp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "solver/scene_check.hpp"
+#include "tests/checkpoint_stamp.hpp"
 #include "solver/scene_parse.hpp"
 
 using namespace rbcflow;
@@ -114,11 +116,15 @@ TEST(Bounds, LoadedCheckpointsAreValidated) {
   fs::remove_all(dir);
   ASSERT_EQ(runBin("run " + kScenes + "couette.toml --set time.end=0.01 --set output.interval=0.005 --out " + dir.string()).code, 0);
   const fs::path good = dir / "checkpoint.h5";
-  auto variant = [&](const std::string& name, const std::function<void(H5::H5File&)>& edit) {
+  auto variant = [&](const std::string& name, const std::function<void(H5::H5File&)>& edit,
+                     bool stamp = true) {
     const fs::path p = dir / (name + ".h5");
     fs::copy_file(good, p, fs::copy_options::overwrite_existing);
-    H5::H5File f(p.string(), H5F_ACC_RDWR);
-    edit(f);
+    {
+      H5::H5File f(p.string(), H5F_ACC_RDWR);
+      edit(f);
+    }
+    if (stamp) restamp(p);
     return p;
   };
   const fs::path nan_t = variant("nan_t", [](H5::H5File& f) {
@@ -129,18 +135,25 @@ TEST(Bounds, LoadedCheckpointsAreValidated) {
     const double t = -1;
     f.openAttribute("t").write(H5::PredType::NATIVE_DOUBLE, &t);
   });
-  const fs::path flipped = variant("flipped", [](H5::H5File& f) {
+  const auto flip = [](H5::H5File& f) {
     H5::DataSet d = f.openDataSet("density");
     std::vector<double> v(d.getSpace().getSimpleExtentNpoints());
     d.read(v.data(), H5::PredType::NATIVE_DOUBLE);
     v[7] = std::nextafter(v[7], 2 * v[7]);  // one bit of one value
     d.write(v.data(), H5::PredType::NATIVE_DOUBLE);
-  });
+  };
+  const fs::path flipped = variant("flipped", flip);             // the file checksum re-stamped
+  const fs::path flipped_raw = variant("flipped_raw", flip, false);  // as a damaged disk leaves it
+  const fs::path truncated = dir / "truncated.h5";
+  fs::copy_file(good, truncated, fs::copy_options::overwrite_existing);
+  fs::resize_file(truncated, fs::file_size(good) / 2);
   const struct {
     fs::path file;
     std::string words;
   } cases[] = {{nan_t, "attribute 't'"}, {negative_t, "attribute 't'"},
-               {flipped, "dataset 'density' does not match its checksum"}};
+               {flipped, "dataset 'density' does not match its checksum"},
+               {flipped_raw, "the file does not match its checksum"},
+               {truncated, "the file does not match its checksum"}};
   for (const auto& c : cases) {
     const Result r = runBin("run --restart " + c.file.string() + " --out " + (dir / "x").string());
     EXPECT_EQ(r.code, 2) << c.file;

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "tests/checkpoint_stamp.hpp"
 #include "app/writer_thread.hpp"
 #include "render/polydata.hpp"
 #include "render/vtp_series.hpp"
@@ -112,10 +113,20 @@ TEST(Checkpoint, DamagedOrForeignFilesAreRefusedWithTheReason) {
     H5::H5File f((dir / "missing.h5").string(), H5F_ACC_RDWR);
     f.unlink("velocity");
   }
+  // Edited outside rbcflow: the file's checksum says so first; stamped anew, the missing dataset.
+  EXPECT_NE(readError((dir / "missing.h5").string()).find("does not match its checksum"),
+            std::string::npos);
+  restamp(dir / "missing.h5");
   EXPECT_NE(readError((dir / "missing.h5").string()).find("dataset 'velocity' missing"),
             std::string::npos);
 
   EXPECT_NE(readError((dir / "absent.h5").string()).find("no such checkpoint"), std::string::npos);
+
+  // The file the fuzzer found that makes HDF5 1.10 read freed memory (H5Aexists on a damaged
+  // object header) is refused by the checksum before HDF5 opens it.
+  const std::string uaf = std::string(RBCFLOW_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/hdf5_use_after_free.h5";
+  EXPECT_NE(readError(uaf).find("not an rbcflow checkpoint of format version 2"), std::string::npos)
+      << readError(uaf);
 }
 
 // Item 3: the state of one scene does not go into the particles of another.
