@@ -257,11 +257,15 @@ int reportCommand(const ReportOptions& o) {
 
     // The figures: every complete run with cells, overlaid.
     std::vector<fs::path> plotted;
+    std::vector<std::string> names;
     for (std::size_t i = 0; i < s.runs.size(); ++i)
-      if (s.runs[i].diag && !s.runs[i].diag->cells.empty()) plotted.push_back(s.dirs[i]);
+      if (s.runs[i].diag && !s.runs[i].diag->cells.empty()) {
+        plotted.push_back(s.dirs[i]);
+        names.push_back(s.runs[i].variation);
+      }
     if (!plotted.empty()) {
       try {
-        for (const std::string& note : render::writeRunPlots(plotted, sdir)) s.notes.push_back(note);
+        for (const std::string& note : render::writeRunPlots(plotted, sdir, names)) s.notes.push_back(note);
         body << "<div class=\"figs\">";
         for (const std::string& name : render::plotFileNames())
           if (fs::exists(sdir / "plots" / name))

@@ -474,7 +474,7 @@ void oneCellVaried(const std::string& section, const std::vector<StudyRun>& runs
                            "cell below and above it";
   const bool lead = varied_leading;
   char id = 'a';
-  auto next = [&] { return sec + " " + std::string(1, id++); };
+  auto next = [&] { return sec + " " + who + " " + std::string(1, id++); };
   // The trailing cell's property barely affects the leading cell: the leading DI moves less
   // over the variations than the trailing DI spans.
   auto leadingBarelyAffected = [&](const std::string& claim) {

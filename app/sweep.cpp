@@ -649,7 +649,7 @@ class Coordinator {
       json v = jobs_[i].record;
       v["study"] = job.study;
       v["variation"] = job.variation;
-      v["dir"] = fs::relative(job.dir, plan_.out).string();
+      v["dir"] = job.dir.lexically_relative(plan_.out).string();  // a shared run's link, not its target
       v["scene"] = job.scene;
       v["set"] = job.overrides;
       if (job.dx > 0) v["dx"] = job.dx;

@@ -184,12 +184,15 @@ const std::vector<std::string>& plotFileNames() {
   return names;
 }
 
-std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const fs::path& out_dir) {
+std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const fs::path& out_dir,
+                                       const std::vector<std::string>& names) {
   // Every run is read before anything is drawn; runs without cells are noted and left out.
   std::vector<RunDiagnostics> data;
   std::vector<std::string> notes;
-  for (const fs::path& run : runs) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const fs::path& run = runs[i];
     RunDiagnostics d = readRunDiagnostics(run);
+    if (i < names.size()) d.name = names[i];
     if (d.cells.empty())
       notes.push_back((run / "diagnostics.h5").string() + ": no cells; left out of the plots");
     else

@@ -39,7 +39,9 @@ const std::vector<std::string>& plotFileNames();
 // temporary name and a rename). Runs without cells are left out; the returned notes say which.
 // Throws std::runtime_error with a message naming the file when a run cannot be read, when no
 // run has cells, or when a plot cannot be written; OffscreenError when no GL context exists.
+// `names`, when given, label the runs in the legends instead of their folders' names.
 std::vector<std::string> writeRunPlots(const std::vector<std::filesystem::path>& runs,
-                                       const std::filesystem::path& out_dir);
+                                       const std::filesystem::path& out_dir,
+                                       const std::vector<std::string>& names = {});
 
 }  // namespace rbcflow::render

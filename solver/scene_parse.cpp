@@ -3,10 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cstdio>
 #include <set>
-#include <system_error>
 #include <tuple>
 #include <utility>
 
@@ -438,11 +435,6 @@ class SceneReader {
 
 // Read the whole file, then parse its text.
 ParseResult parseSceneFile(const std::string& path, const std::vector<std::string>& overrides) {
-  const auto failure = [&](int err) {
-    return ParseResult{
-        std::nullopt,
-        {{path, 0, 0, "", "cannot read the scene file: " + std::generic_category().message(err)}}};
-  };
   std::string text, error;
   if (!readTextFile(path, kMaxTextFileBytes, text, error))
     return ParseResult{std::nullopt, {{path, 0, 0, "", "cannot read the scene file: " + error}}};

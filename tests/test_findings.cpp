@@ -106,8 +106,8 @@ TEST(Findings, StiffnessRunsAreKeyedByTheirRatioAndNeedBothSides) {
   const std::vector<StudyRun> runs = {run(0.01, 0.5, 1.0, 0.63, 80), run(1, 0.5, 0.9, 0.63, 80),
                                       run(50, 0.5, 0.3, 0.50, 75)};
   const auto f = checkFindings("3.4-leading", runs);
-  EXPECT_EQ(find(f, "§3.4 a").verdict, Finding::Verdict::Pass) << find(f, "§3.4 a").numbers;
-  EXPECT_EQ(find(f, "§3.4 b").verdict, Finding::Verdict::Pass) << find(f, "§3.4 b").numbers;
+  EXPECT_EQ(find(f, "§3.4 leading a").verdict, Finding::Verdict::Pass) << find(f, "§3.4 leading a").numbers;
+  EXPECT_EQ(find(f, "§3.4 leading b").verdict, Finding::Verdict::Pass) << find(f, "§3.4 leading b").numbers;
   // Without the softer run, nothing is decided against the healthy run itself.
   const auto g = checkFindings("3.4-leading", {run(1, 0.5, 0.9, 0.63, 80), run(10, 0.5, 0.5, 0.6, 78),
                                                run(50, 0.5, 0.3, 0.50, 75)});
