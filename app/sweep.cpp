@@ -375,8 +375,7 @@ class Coordinator {
             v.value("variation", "") == plan_.jobs[i].variation)
           jobs_[i].record = v;
     }
-    for (JobRecord& r : jobs_)
-      for (const char* k : {"progress", "status"}) r.record.erase(k);
+    for (JobRecord& r : jobs_) r.record.erase("progress");  // "status" says what failed before
   }
 
   // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
@@ -535,8 +534,8 @@ class Coordinator {
       if (w.rank == 0 || w.lost || w.job < 0) continue;
       const double silent = std::chrono::duration<double>(Clock::now() - w.last_heard).count();
       if (silent < o_.rank_timeout) continue;
+      // No message goes to it any more: a send to a dead rank can block MPI_Finalize for ever.
       w.lost = true;
-      mpi_->interrupt(w.rank);  // if it is alive after all, it stops its run at the next step
       JobRecord& r = jobs_[std::size_t(w.job)];
       std::fprintf(stderr, "\nrbcflow sweep: rank %d (%s) silent for %.0f s: given up; %s/%s goes "
                    "on from its checkpoint elsewhere\n", w.rank, w.host.c_str(), silent,

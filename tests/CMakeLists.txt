@@ -40,5 +40,6 @@ endif()
 add_dependencies(rbcflow_tests rbcflow)
 # One OpenMP thread per test: ctest -j2 runs two tests on the two cores, and two 2-thread teams
 # on two cores spin at every barrier (a coarse capillary run took 440 s instead of 45 s).
-# Tests that compare thread counts set them themselves.
-gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+# Tests that compare thread counts set them themselves. No test may hold CI for more than 15 min.
+gtest_discover_tests(rbcflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1"
+  TIMEOUT 900)

@@ -116,7 +116,8 @@ TEST(Sweep, MpiRanksGiveTheSameRunsBitwiseAsOneProcess) {
   const std::string args = " sweep " + study.string() + kCoarse + " --set time.end=2e-5";
   ASSERT_EQ(sh(kBin + args + " --out " + (dir / "serial").string() + " 2>" + (dir / "serial.log").string()), 0);
   // Open MPI runs as root only when told so; --oversubscribe in case the machine has one core.
-  ASSERT_EQ(sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe "
+  // A hang (MPI_Finalize waiting on a rank) fails the test after 5 minutes instead of holding CI.
+  ASSERT_EQ(sh("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 300 mpirun --oversubscribe "
                "-np 2 " + kBin + args + " --out " + (dir / "mpi").string() + " >" +
                (dir / "mpi.log").string() + " 2>&1"), 0)
       << "see " << dir / "mpi.log";
@@ -161,7 +162,7 @@ TEST(Sweep, KilledRankLosesOnlyItsRunSinceItsLastCheckpoint) {
   const pid_t pid = fork();
   if (pid == 0) {
     const std::string cmd =
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec mpirun --enable-recovery "
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 exec timeout 300 mpirun --enable-recovery "
         "--oversubscribe -np 3 " + kBin + " sweep " + study.string() + kCoarse +
         " --set time.end=6e-5 --checkpoint-seconds 1 --rank-timeout 5 --out " +
         (dir / "out").string() + " >" + log.string() + " 2>&1";
