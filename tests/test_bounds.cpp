@@ -3,6 +3,7 @@
 // or dataset, before anything runs, instead of hanging, crashing or filling the disk.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <H5Cpp.h>
 
@@ -48,7 +49,8 @@ struct Result {
   std::string err;
 };
 Result runBin(const std::string& args, const std::string& env = "") {
-  const fs::path log = fs::temp_directory_path() / "rbcflow_bounds.log";
+  // A log of this process's own: ctest runs the tests of this file side by side.
+  const fs::path log = fs::temp_directory_path() / ("rbcflow_bounds_" + std::to_string(getpid()) + ".log");
   const int status = std::system((env + " " + kBin + " " + args + " >/dev/null 2>" + log.string()).c_str());
   std::ifstream f(log);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
