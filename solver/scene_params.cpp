@@ -233,6 +233,15 @@ std::vector<ParamInfo> buildTable() {
                   .doc("initial particle spacing; must divide length and height")
                   .rebuild()
                   .field([](auto& s) -> auto& { return s.dx; }));
+  t.push_back(Entry("domain.lattice_seed", ParamType::Int, "-")
+                  .range(closed(0, 2147483647))
+                  .byDefault("0")
+                  .doc("replica seed: every fluid particle starts displaced from its lattice "
+                       "point by up to 1e-6 dx in x and y, drawn from this seed, so that "
+                       "replicas of a scene differ only far below the physics (rbcflow run "
+                       "--replicas); 0 = the exact lattice")
+                  .rebuild()
+                  .field([](auto& s) -> auto& { return s.lattice_seed; }));
 
   // [boundary.left|right|bottom|top]
   addSide(t, "left", &SceneSpec::left, "periodic");

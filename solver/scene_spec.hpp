@@ -61,6 +61,7 @@ struct SceneSpec {
   double length = 0.0;  // x extent [m]
   double height = 0.0;  // y extent [m]
   double dx = 0.0;      // initial particle spacing [m]
+  int lattice_seed = 0; // seed of the 1e-6 dx jitter of the fluid lattice (replicas); 0 = none
 
   // [boundary.left|right|bottom|top]
   SideSpec left{SideType::Periodic, {0, 0}};

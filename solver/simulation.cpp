@@ -118,6 +118,28 @@ void Simulation::seedCells(std::vector<Vec2>& mx, std::vector<std::int32_t>& mce
   }
 }
 
+// Replicas (domain.lattice_seed > 0): each fluid particle moved from its lattice point by an
+// amount uniform in [-1e-6, 1e-6] dx in x and in y, from SplitMix64 (Steele et al. 2014) seeded
+// with the scene's seed, so that the perturbation is the same on every machine and far below
+// the physics (the lattice error of model.md §6 is of order dx itself).
+void Simulation::jitterLattice(std::vector<Vec2>& fx) const {
+  if (spec_.lattice_seed == 0) return;
+  std::uint64_t state = std::uint64_t(spec_.lattice_seed);
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  auto uniform = [&] { return double(next() >> 11) * 0x1p-53 * 2.0 - 1.0; };  // [-1, 1)
+  const double a = 1e-6 * spec_.dx;
+  for (Vec2& q : fx) {
+    const double ux = uniform(), uy = uniform();
+    q += a * Vec2(ux, uy);
+    box_.wrap(q);
+  }
+}
+
 // Membrane nodes first; then plasma and cytoplasm on the lattice (i+1/2, j+1/2) dx, without the
 // lattice points closer than 0.9 r0 to a membrane node (so that no fluid particle starts inside
 // the repulsion range); then wall layers that continue the lattice behind each wall, so that the
@@ -154,6 +176,7 @@ void Simulation::seed() {
       fx.push_back(q);
       fcell.push_back(in);
     }
+  jitterLattice(fx);
 
   std::vector<Vec2> wx;
   std::vector<std::uint8_t> wside;

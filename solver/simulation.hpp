@@ -170,6 +170,7 @@ class Simulation {
   void membraneStage();
   void repulsionStage();
   void seedCells(std::vector<Vec2>& membrane_x, std::vector<std::int32_t>& membrane_cell);
+  void jitterLattice(std::vector<Vec2>& fluid_x) const;
   bool healthStage();
   void saveGood();
   void copyState(DynamicState& s) const;

@@ -7,6 +7,7 @@
 
 #include "solver/simulation.hpp"
 #include "solver/validation.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 
@@ -177,4 +178,39 @@ TEST(Simulation, FluidAtRestStaysAtRest) {
   for (int k = 0; k < 200; ++k) sim.step();
   EXPECT_LT(sim.diagnostics().max_speed, 1e-15);  // round-off only: forces cancel by symmetry
   EXPECT_LT(sim.diagnostics().max_density_deviation, 1e-12);
+}
+
+// Replicas (domain.lattice_seed): the fluid starts within 1e-6 dx of its lattice in x and y,
+// the same for the same seed, different for another; membranes and walls do not move; seed 0 is
+// the exact lattice. The bound is the key's definition; 2e-12 dx of slack covers the rounding of
+// x + a (positions up to 50 dx with a 1e-16 relative ulp).
+TEST(Simulation, LatticeSeedJittersOnlyTheFluidBelowAMillionthOfDx) {
+  SceneSpec s = rbcflow::test::drivenCell();
+  const Simulation exact(s);
+  s.lattice_seed = 7;
+  const Simulation a(s), b(s);
+  s.lattice_seed = 8;
+  const Simulation c(s);
+  const Particles &p0 = exact.particles(), &pa = a.particles();
+  ASSERT_EQ(p0.size(), pa.size());
+  double largest = 0;
+  std::size_t moved = 0, same_as_b = 0, same_as_c = 0;
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    const Vec2 d = pa.x[i] - p0.x[i];
+    const bool fluid = p0.kind[i] == Kind::Plasma || p0.kind[i] == Kind::Cytoplasm;
+    if (!fluid) {
+      EXPECT_EQ(d.norm(), 0.0) << "particle " << i << " is not fluid and must not move";
+      continue;
+    }
+    largest = std::max(largest, d.cwiseAbs().maxCoeff());
+    moved += d.norm() > 0;
+    same_as_b += pa.x[i] == b.particles().x[i];
+    same_as_c += pa.x[i] == c.particles().x[i];
+  }
+  const std::size_t n_fluid = p0.n_fluid - p0.n_membrane;
+  EXPECT_LE(largest, (1e-6 + 2e-12) * s.dx);
+  EXPECT_GT(largest, 0.9e-6 * s.dx);  // the draw spans the interval (thousands of samples)
+  EXPECT_EQ(moved, n_fluid);
+  EXPECT_EQ(same_as_b, n_fluid);
+  EXPECT_EQ(same_as_c, 0u);
 }
