@@ -1,6 +1,6 @@
 # The rbcflow command line. Its output machinery (writer thread, run folder) and the interactive
 # worker are a library of their own so that the tests can drive them.
-add_library(rbcflow_app STATIC findings.cpp gui_model.cpp gui_script.cpp movie.cpp run_output.cpp
+add_library(rbcflow_app STATIC ensemble.cpp findings.cpp gui_model.cpp gui_script.cpp movie.cpp run_output.cpp
   sim_worker.cpp view_renderer.cpp writer_thread.cpp)
 target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)

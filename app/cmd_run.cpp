@@ -12,6 +12,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/ensemble.hpp"
 #include "app/progress.hpp"
 #include "app/movie.hpp"
 #include "app/run_output.hpp"
@@ -120,14 +121,17 @@ int keysCommand() {
 
 // After the files are closed: the plots of the per-cell diagnostics and the movie, as the scene
 // asks. Their errors are reported; `strict` makes them an exception (a run that completed).
-void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict) {
+// `runs` are the folders plotted (default: `out` alone).
+void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict,
+                   const std::vector<std::filesystem::path>& runs = {}) {
   try {
     if (spec.plots && !spec.cells.empty()) {
-      for (const std::string& note : render::writeRunPlots({out}, out))
+      for (const std::string& note :
+           render::writeRunPlots(runs.empty() ? std::vector<std::filesystem::path>{out} : runs, out))
         std::fprintf(stderr, "rbcflow: %s\n", note.c_str());
       std::fprintf(stderr, "rbcflow: plots in %s\n", (out / "plots").c_str());
     }
-    if (spec.render_movie)
+    if (spec.render_movie && runs.empty())
       std::fprintf(stderr, "rbcflow: movie %s\n", encodeMovie(out, spec.render_fps).c_str());
   } catch (const std::exception& e) {
     if (strict) throw;
@@ -146,7 +150,53 @@ std::uint64_t nextRow(double t, double interval) {
   return k;
 }
 
+// rbcflow run --replicas K: replica r is the scene with lattice seed (its own) + r, run into
+// OUT/replica_<r> one after the other; then OUT/ensemble.h5, plots of every replica in OUT/plots,
+// and each cell's spread at the end. A replica that fails or is interrupted ends the command
+// with its exit code; the ensemble is written only when all are complete.
+int runReplicas(const RunOptions& o) {
+  namespace fs = std::filesystem;
+  const std::optional<SceneSpec> spec = loadScene(o.scene, o.overrides);
+  if (!spec) return kExitBadInput;
+  const fs::path out = !o.out.empty() ? fs::path(o.out) : fs::path("out") / fs::path(o.scene).stem();
+  std::vector<fs::path> dirs;
+  for (int r = 0; r < o.replicas; ++r) {
+    RunOptions one = o;
+    one.replicas = 1;
+    one.out = replicaDir(out, r).string();
+    one.overrides.push_back(replicaOverride(spec->lattice_seed, r));
+    if (!o.quiet)
+      std::fprintf(stderr, "rbcflow: replica %d of %d (%s) into %s\n", r + 1, o.replicas,
+                   one.overrides.back().c_str(), one.out.c_str());
+    const int code = runCommand(one);
+    if (code != kExitOk) return code;
+    dirs.push_back(one.out);
+  }
+  try {
+    const Ensemble e = writeEnsembleOf(out, dirs);
+    if (spec->plots && !spec->cells.empty()) plotsAndMovie(out, *spec, false, dirs);
+    if (o.quiet) return kExitOk;
+    std::fprintf(stderr, "\n  %zu replicas at t = %g ms: mean [min, max]\n  cell  role        "
+                 "DI                          u [mm/s]\n", e.replicas(), e.t.empty() ? 0.0 : e.t.back());
+    for (std::size_t c = 0; c < e.cells.size(); ++c) {
+      const Ensemble::Cell& cell = e.cells[c];
+      if (e.t.empty()) break;
+      std::fprintf(stderr, "  %4zu  %-9s %7.4f [%7.4f, %7.4f] %9.4f [%9.4f, %9.4f]\n", c,
+                   cell.role.c_str(), cell.di.mean.back(), cell.di.min.back(), cell.di.max.back(),
+                   cell.velocity_x.mean.back(), cell.velocity_x.min.back(),
+                   cell.velocity_x.max.back());
+    }
+    std::fprintf(stderr, "rbcflow: ensemble of %zu replicas in %s\n", e.replicas(),
+                 (out / "ensemble.h5").c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rbcflow: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 int runCommand(const RunOptions& o) {
+  if (o.replicas > 1) return runReplicas(o);
   // Ctrl-C (or SIGTERM, SIGHUP) from here on stops between steps; before the first step it
   // stops after set-up.
   g_interrupted = false;

@@ -50,6 +50,8 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;
   double checkpoint_seconds = 0;  // > 0: also a checkpoint every this many wall seconds
   bool overwrite = false;  // replace another run's output in `out` (else exit 2 naming both)
+  int replicas = 1;  // > 1: that many runs differing only by domain.lattice_seed, in
+                     // OUT/replica_<r>, and their summary OUT/ensemble.h5 (app/ensemble.hpp)
 };
 int runCommand(const RunOptions& o);
 

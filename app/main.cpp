@@ -8,6 +8,7 @@
 
 #include "app/commands.hpp"
 #include "app/sweep.hpp"
+#include "solver/study.hpp"
 
 namespace {
 
@@ -69,6 +70,12 @@ int main(int argc, char** argv) {
       ->excludes(run_restart);
   c_run->add_option("--threads", run.threads, "OpenMP threads (default: all cores)")
       ->check(kThreads);
+  c_run->add_option("--replicas", run.replicas,
+                    "Run K replicas that differ only by the fluid lattice's 1e-6 dx jitter "
+                    "(domain.lattice_seed = the scene's + r) into OUT/replica_<r>, then their "
+                    "mean and spread into OUT/ensemble.h5")
+      ->check(CLI::Range(1, rbcflow::kMaxReplicas))
+      ->excludes(run_restart);
 
   std::string check_scene;
   std::vector<std::string> check_overrides;

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/ensemble.hpp"
 #include "app/sweep_mpi.hpp"
 #include "render/plots.hpp"
 #include "solver/checkpoint.hpp"
@@ -117,32 +118,42 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
     }
     plan.studies.push_back({file, stem, r.study.title, r.study.findings});
     for (const Variation& v : r.study.variations) {
-      SweepJob j;
-      j.study = stem;
-      j.variation = v.name;
-      j.scene = v.scene;
-      j.overrides = v.overrides;
-      j.overrides.insert(j.overrides.end(), o.overrides.begin(), o.overrides.end());
-      j.dx = o.dx;
-      j.dir = o.studies.size() == 1 ? plan.out / v.name : plan.out / stem / v.name;
-      const ParseResult p = parseSceneFile(j.scene, j.overrides);
-      std::vector<SceneError> errors = p.errors;
-      std::optional<SceneSpec> spec = p.spec;
-      if (spec && j.dx > 0) spec = atResolution(*spec, j.dx);
-      if (spec) {
-        auto more = checkScene(*spec);
-        errors.insert(errors.end(), more.begin(), more.end());
+      const fs::path dir = o.studies.size() == 1 ? plan.out / v.name : plan.out / stem / v.name;
+      std::vector<std::string> overrides = v.overrides;
+      overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
+      // One job per replica: replica r is the scene with lattice seed (its own) + r, in
+      // DIR/<variation>/replica_<r>; a variation of one run is its folder.
+      int base_seed = 0;
+      for (int rep = 0; rep < v.replicas; ++rep) {
+        SweepJob j;
+        j.study = stem;
+        j.variation = v.name;
+        j.scene = v.scene;
+        j.overrides = overrides;
+        if (v.replicas > 1) j.overrides.push_back(replicaOverride(base_seed, rep));
+        j.dx = o.dx;
+        j.replica = v.replicas > 1 ? rep : -1;
+        j.dir = v.replicas > 1 ? replicaDir(dir, rep) : dir;
+        const ParseResult p = parseSceneFile(j.scene, j.overrides);
+        std::vector<SceneError> errors = p.errors;
+        std::optional<SceneSpec> spec = p.spec;
+        if (spec && j.dx > 0) spec = atResolution(*spec, j.dx);
+        if (spec) {
+          auto more = checkScene(*spec);
+          errors.insert(errors.end(), more.begin(), more.end());
+        }
+        if (print) printErrors(errors, stem + "/" + v.name + ": ");
+        if (!errors.empty() || !spec) {
+          ++bad;
+          break;
+        }
+        if (rep == 0) base_seed = spec->lattice_seed;
+        j.resolved = sceneIdentity(*spec);
+        const Derived d = derive(*spec);
+        const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
+        j.cost = double(d.nx) * d.ny * spec->end_time / dt;
+        plan.jobs.push_back(std::move(j));
       }
-      if (print) printErrors(errors, stem + "/" + v.name + ": ");
-      if (!errors.empty() || !spec) {
-        ++bad;
-        continue;
-      }
-      j.resolved = sceneIdentity(*spec);
-      const Derived d = derive(*spec);
-      const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
-      j.cost = double(d.nx) * d.ny * spec->end_time / dt;
-      plan.jobs.push_back(std::move(j));
     }
   }
   if (bad) {
@@ -340,6 +351,9 @@ class Coordinator {
         if (w.rank != 0 && !w.lost) live.push_back(w.rank);
       mpi_->stopAll(live);
     }
+    // Every variation whose replicas are all complete, also those completed by earlier sweeps.
+    for (std::size_t i = 0; i < plan_.jobs.size(); ++i)
+      if (plan_.jobs[i].replica == 0) writeEnsembleIfComplete(i);
     printProgress(true);
     writeJson();
     return summary();
@@ -372,7 +386,8 @@ class Coordinator {
       if (!v.is_object()) continue;
       for (std::size_t i = 0; i < jobs_.size(); ++i)
         if (v.value("study", "") == plan_.jobs[i].study &&
-            v.value("variation", "") == plan_.jobs[i].variation)
+            v.value("variation", "") == plan_.jobs[i].variation &&
+            v.value("replica", -1) == plan_.jobs[i].replica)
           jobs_[i].record = v;
     }
     for (JobRecord& r : jobs_) r.record.erase("progress");  // "status" says what failed before
@@ -417,6 +432,30 @@ class Coordinator {
     }
     fs::create_directories(j.dir.parent_path(), ec);
     fs::create_directory_symlink(fs::relative(target, j.dir.parent_path(), ec), j.dir, ec);
+  }
+
+  // A job's status; a shared run's is the first one's.
+  const std::string& statusOf(std::size_t i) const {
+    const int first = plan_.jobs[i].same_as;
+    return jobs_[first >= 0 ? std::size_t(first) : i].status;
+  }
+
+  // When every replica of job i's variation is complete: their summary, ensemble.h5 beside them.
+  void writeEnsembleIfComplete(std::size_t i) {
+    const SweepJob& job = plan_.jobs[i];
+    if (job.replica < 0) return;
+    std::vector<fs::path> dirs;
+    for (std::size_t k = 0; k < plan_.jobs.size(); ++k) {
+      const SweepJob& other = plan_.jobs[k];
+      if (other.study != job.study || other.variation != job.variation) continue;
+      if (statusOf(k) != "complete") return;
+      dirs.push_back(other.dir);
+    }
+    try {
+      writeEnsembleOf(job.dir.parent_path(), dirs);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%srbcflow sweep: %s\n", tty_ ? "\r\033[K" : "", e.what());
+    }
   }
 
   void mergeSummary(std::size_t i) { copyRunKeys(jobs_[i].record, summariseRunFolder(plan_.jobs[i].dir)); }
@@ -540,7 +579,7 @@ class Coordinator {
       std::fprintf(stderr, "\nrbcflow sweep: rank %d (%s) silent for %.0f s: given up; %s/%s goes "
                    "on from its checkpoint elsewhere\n", w.rank, w.host.c_str(), silent,
                    plan_.jobs[std::size_t(w.job)].study.c_str(),
-                   plan_.jobs[std::size_t(w.job)].variation.c_str());
+                   plan_.jobs[std::size_t(w.job)].label().c_str());
       r.status = "pending";
       r.record["lost_on"].push_back(w.host + " rank " + std::to_string(w.rank));
       w.job = -1;
@@ -560,13 +599,17 @@ class Coordinator {
     r.record["exit_code"] = result.value("exit_code", -1);
     if (result.contains("cause")) r.record["cause"] = result["cause"];
     else r.record.erase("cause");
+    const std::size_t finished = std::size_t(w.job);
     w.job = -1;
+    if (r.status == "complete")
+      for (std::size_t k = 0; k < plan_.jobs.size(); ++k)
+        if (k == finished || plan_.jobs[k].same_as == int(finished)) writeEnsembleIfComplete(k);
     if (r.status == "failed" && !tty_)
       std::fprintf(stderr, "rbcflow sweep: %s/%s failed: %s\n", job.study.c_str(),
-                   job.variation.c_str(), r.record.value("cause", "").c_str());
+                   job.label().c_str(), r.record.value("cause", "").c_str());
     else if (r.status == "failed")
       std::fprintf(stderr, "\r\033[Krbcflow sweep: %s/%s failed: %s\n", job.study.c_str(),
-                   job.variation.c_str(), r.record.value("cause", "").c_str());
+                   job.label().c_str(), r.record.value("cause", "").c_str());
     writeJson();
   }
 
@@ -615,7 +658,7 @@ class Coordinator {
       if (jobs_[i].status == "running") {
         char buf[128];
         std::snprintf(buf, sizeof buf, "%s%s %.0f%%", running.empty() ? "" : ", ",
-                      plan_.jobs[i].variation.c_str(), 100 * jobs_[i].fraction);
+                      plan_.jobs[i].label().c_str(), 100 * jobs_[i].fraction);
         running += buf;
       }
     std::fprintf(stderr, "%ssweep: %d done, %d running%s%s%s, %d failed, %d to go, %s elapsed%s%s%s",
@@ -648,6 +691,7 @@ class Coordinator {
       json v = jobs_[i].record;
       v["study"] = job.study;
       v["variation"] = job.variation;
+      if (job.replica >= 0) v["replica"] = job.replica;
       v["dir"] = job.dir.lexically_relative(plan_.out).string();  // a shared run's link, not its target
       v["scene"] = job.scene;
       v["set"] = job.overrides;
@@ -655,7 +699,7 @@ class Coordinator {
       v["expected_cost"] = job.cost;
       if (job.same_as >= 0) {
         const SweepJob& first = plan_.jobs[std::size_t(job.same_as)];
-        v["same_as"] = first.study + "/" + first.variation;
+        v["same_as"] = first.study + "/" + first.label();
         v["status"] = jobs_[std::size_t(job.same_as)].status;
       } else {
         v["status"] = jobs_[i].status;

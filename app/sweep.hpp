@@ -41,6 +41,12 @@ struct SweepJob {
   double cost = 0;            // expected particle-steps (fluid lattice x end time / dt: the
                               // fixed step, or the limit at rest)
   int same_as = -1;           // an earlier job with the same resolved scene: its folder is shared
+  int replica = -1;           // its index among its variation's replicas (DIR/<variation>/
+                              // replica_<r>, ensemble.h5 beside them); -1: a variation of one run
+  // "l2_5", or "l2_5/replica_2" for a replica: what messages and the progress line call it.
+  std::string label() const {
+    return replica < 0 ? variation : variation + "/replica_" + std::to_string(replica);
+  }
 };
 
 struct SweepStudy {

@@ -88,6 +88,14 @@ StudyResult parseStudyFile(const std::string& path) {
 
   // Top-level keys.
   std::string default_scene;
+  int default_replicas = 1;
+  // A replica count: a whole number from 1 to kMaxReplicas.
+  auto replicasOf = [&](const toml::node& n, const std::string& key, int& out) {
+    const auto k = n.value<std::int64_t>();
+    if (n.is_integer() && k && *k >= 1 && *k <= kMaxReplicas) out = int(*k);
+    else r.errors.push_back(errorAt(path, &n, key, "expected a whole number of replicas from 1 to " +
+                                                       std::to_string(kMaxReplicas)));
+  };
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (key == "title") {
@@ -100,9 +108,11 @@ StudyResult parseStudyFile(const std::string& path) {
       const auto s = v.value<std::string>();
       if (s && isFindingsSection(*s)) r.study.findings = *s;
       else r.errors.push_back(errorAt(path, &v, key, "expected one of " + findingsSectionList()));
+    } else if (key == "replicas") {
+      replicasOf(v, key, default_replicas);
     } else if (key != "variation") {
       r.errors.push_back(errorAtKey(path, k, key, "unknown key; a study has title, scene, "
-                                                   "findings and [[variation]] blocks"));
+                                                   "findings, replicas and [[variation]] blocks"));
     }
   }
 
@@ -123,6 +133,7 @@ StudyResult parseStudyFile(const std::string& path) {
     }
     Variation v;
     v.scene = default_scene;
+    v.replicas = default_replicas;
     for (const auto& [k, node] : *vt) {
       const std::string key = base + "." + std::string(k.str());
       if (k.str() == "name") {
@@ -142,9 +153,11 @@ StudyResult parseStudyFile(const std::string& path) {
           }
         if (!ok) r.errors.push_back(errorAt(path, &node, key, "expected an array of strings "
                                                                "\"key.path=value\""));
+      } else if (k.str() == "replicas") {
+        replicasOf(node, key, v.replicas);
       } else {
-        r.errors.push_back(errorAtKey(path, k, key, "unknown key; a variation has name, scene "
-                                                         "and set"));
+        r.errors.push_back(errorAtKey(path, k, key, "unknown key; a variation has name, scene, "
+                                                         "set and replicas"));
       }
     }
     if (v.name.empty()) r.errors.push_back(errorAt(path, vt, base + ".name", "missing required key"));

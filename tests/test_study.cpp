@@ -74,9 +74,29 @@ TEST(Study, ErrorsNameTheFileLineAndKey) {
   const StudyResult r = parseStudyFile(p.string());
   ASSERT_EQ(r.errors.size(), 3u);
   EXPECT_EQ(r.errors[0].format(), p.string() + ":2:1: colour: unknown key; a study has title, "
-                                               "scene, findings and [[variation]] blocks");
+                                               "scene, findings, replicas and [[variation]] blocks");
   EXPECT_EQ(r.errors[1].key, "variation[1].set");
   EXPECT_EQ(r.errors[2].reason, "duplicate name 'x'");
+}
+
+// replicas: the study's count for every variation, a variation's own instead; only whole numbers
+// from 1 to kMaxReplicas.
+TEST(Study, ReplicasComeFromTheStudyOrTheVariation) {
+  const fs::path p = writeStudy("replicas", "scene = \"a.toml\"\nreplicas = 3\n[[variation]]\n"
+                                             "name = \"x\"\n[[variation]]\nname = \"y\"\n"
+                                             "replicas = 1\n");
+  const StudyResult r = parseStudyFile(p.string());
+  ASSERT_TRUE(r.ok()) << r.errors[0].format();
+  EXPECT_EQ(r.study.variations[0].replicas, 3);
+  EXPECT_EQ(r.study.variations[1].replicas, 1);
+  for (const char* bad : {"0", "101", "2.5", "\"4\""}) {
+    const fs::path q = writeStudy("bad_replicas", std::string("scene = \"a.toml\"\nreplicas = ") +
+                                                       bad + "\n[[variation]]\nname = \"x\"\n");
+    const StudyResult e = parseStudyFile(q.string());
+    ASSERT_EQ(e.errors.size(), 1u) << bad;
+    EXPECT_EQ(e.errors[0].format(), q.string() + ":2:12: replicas: expected a whole number of "
+                                                 "replicas from 1 to 100") << bad;
+  }
 }
 
 TEST(Study, AStudyWithoutVariationsIsRejected) {

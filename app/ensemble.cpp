@@ -1,0 +1,180 @@
+#include "app/ensemble.hpp"
+
+#include <H5Cpp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "solver/file_io.hpp"
+#include "solver/h5_text.hpp"
+
+namespace rbcflow::app {
+
+namespace fs = std::filesystem;
+using render::RunDiagnostics;
+
+fs::path replicaDir(const fs::path& out, int r) { return out / ("replica_" + std::to_string(r)); }
+
+std::string replicaOverride(int base_seed, int r) {
+  return "domain.lattice_seed=" + std::to_string(base_seed + r);
+}
+
+namespace {
+
+// The quantities summarised: the member of a cell's diagnostics and of its summary, the name in
+// ensemble.h5, and the SI unit with the factor from the plotting unit of RunDiagnostics.
+struct Quantity {
+  const char* name;
+  std::vector<double> RunDiagnostics::Cell::*series;
+  Ensemble::Stat Ensemble::Cell::*stat;
+  const char* unit;
+  double to_si;
+};
+constexpr Quantity kQuantities[] = {
+    {"di", &RunDiagnostics::Cell::di, &Ensemble::Cell::di, "-", 1},
+    {"velocity_x", &RunDiagnostics::Cell::velocity_x, &Ensemble::Cell::velocity_x, "m/s", 1e-3},
+    {"next_distance", &RunDiagnostics::Cell::next_distance, &Ensemble::Cell::next_distance, "m", 1e-6},
+    {"dp", &RunDiagnostics::Cell::dp, &Ensemble::Cell::dp, "Pa", 1},
+    {"centroid_x", &RunDiagnostics::Cell::centroid_x, &Ensemble::Cell::centroid_x, "m", 1e-6},
+};
+
+}  // namespace
+
+Ensemble summariseReplicas(const std::vector<RunDiagnostics>& runs) {
+  if (runs.empty()) throw std::runtime_error("an ensemble needs at least one replica");
+  Ensemble e;
+  const RunDiagnostics& first = runs.front();
+  // The rows every replica has: replicas share the scene, so their output times agree; a
+  // replica cut short (interrupted) limits the summary to its rows.
+  std::size_t rows = first.t.size();
+  for (const RunDiagnostics& r : runs) {
+    e.members.push_back(r.name);
+    if (r.cells.size() != first.cells.size())
+      throw std::runtime_error(r.name + ": " + std::to_string(r.cells.size()) + " cells, " +
+                               first.name + " has " + std::to_string(first.cells.size()) +
+                               ": not replicas of one scene");
+    rows = std::min(rows, r.t.size());
+    for (const RunDiagnostics::Cell& c : r.cells)
+      for (const Quantity& q : kQuantities) rows = std::min(rows, (c.*q.series).size());
+  }
+  for (const RunDiagnostics& r : runs)
+    for (std::size_t k = 0; k < rows; ++k)
+      // Output times are k * interval in every replica; 1e-9 ms is far below any interval.
+      if (std::abs(r.t[k] - first.t[k]) > 1e-9)
+        throw std::runtime_error(r.name + ": row " + std::to_string(k) + " is at t = " +
+                                 std::to_string(r.t[k]) + " ms, " + first.name + "'s at " +
+                                 std::to_string(first.t[k]) + " ms: not replicas of one scene");
+  e.t.assign(first.t.begin(), first.t.begin() + std::ptrdiff_t(rows));
+  const double n = double(runs.size());
+  for (std::size_t c = 0; c < first.cells.size(); ++c) {
+    Ensemble::Cell cell;
+    cell.role = first.cells[c].role;
+    for (const Quantity& q : kQuantities) {
+      Ensemble::Stat& s = cell.*q.stat;
+      for (std::size_t k = 0; k < rows; ++k) {
+        double sum = 0, lo = INFINITY, hi = -INFINITY;
+        for (const RunDiagnostics& r : runs) {
+          const double v = (r.cells[c].*q.series)[k];
+          sum += v;
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        const double mean = sum / n;
+        double ss = 0;
+        for (const RunDiagnostics& r : runs) ss += std::pow((r.cells[c].*q.series)[k] - mean, 2);
+        s.mean.push_back(mean);
+        s.min.push_back(lo);
+        s.max.push_back(hi);
+        s.std.push_back(runs.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0);
+      }
+    }
+    e.cells.push_back(std::move(cell));
+  }
+  return e;
+}
+
+namespace {
+
+RunDiagnostics asRun(const Ensemble& e, const std::string& name, bool spread) {
+  RunDiagnostics d;
+  d.name = name;
+  d.t = e.t;
+  for (const Ensemble::Cell& c : e.cells) {
+    RunDiagnostics::Cell out;
+    out.role = c.role;
+    for (const Quantity& q : kQuantities) {
+      const Ensemble::Stat& s = c.*q.stat;
+      std::vector<double>& v = out.*q.series;
+      if (!spread) v = s.mean;
+      else
+        for (std::size_t k = 0; k < s.max.size(); ++k) v.push_back(s.max[k] - s.min[k]);
+    }
+    d.cells.push_back(std::move(out));
+  }
+  return d;
+}
+
+void writeVector(H5::Group& g, const std::string& name, const std::vector<double>& v,
+                 double scale, const std::string& unit, const std::string& doc) {
+  std::vector<double> si(v);
+  for (double& x : si) x *= scale;
+  hsize_t dims[1] = {si.size()};
+  H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims));
+  if (!si.empty()) ds.write(si.data(), H5::PredType::NATIVE_DOUBLE);
+  setTextAttr(ds, "unit", unit);
+  setTextAttr(ds, "description", doc);
+}
+
+}  // namespace
+
+RunDiagnostics ensembleMean(const Ensemble& e, const std::string& name) {
+  return asRun(e, name, false);
+}
+
+RunDiagnostics ensembleSpread(const Ensemble& e, const std::string& name) {
+  return asRun(e, name, true);
+}
+
+void writeEnsembleH5(const fs::path& file, const Ensemble& e) {
+  const fs::path part = file.string() + ".part";
+  H5::Exception::dontPrint();
+  try {
+    H5::H5File f(part.string(), H5F_ACC_TRUNC);
+    std::string members;
+    for (const std::string& m : e.members) members += (members.empty() ? "" : ",") + m;
+    setTextAttr(f, "members", members);
+    const int k = int(e.replicas());
+    f.createAttribute("replicas", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR))
+        .write(H5::PredType::NATIVE_INT, &k);
+    H5::Group root = f.openGroup("/");
+    writeVector(root, "t", e.t, 1e-3, "s", "output time");
+    H5::Group cells = f.createGroup("/cells");
+    for (std::size_t c = 0; c < e.cells.size(); ++c) {
+      H5::Group g = cells.createGroup("cell_" + std::to_string(c));
+      setTextAttr(g, "role", e.cells[c].role);
+      for (const Quantity& q : kQuantities) {
+        H5::Group qg = g.createGroup(q.name);
+        const Ensemble::Stat& s = e.cells[c].*q.stat;
+        writeVector(qg, "mean", s.mean, q.to_si, q.unit, "mean over the replicas");
+        writeVector(qg, "min", s.min, q.to_si, q.unit, "smallest value of a replica");
+        writeVector(qg, "max", s.max, q.to_si, q.unit, "largest value of a replica");
+        writeVector(qg, "std", s.std, q.to_si, q.unit,
+                    "sample standard deviation over the replicas (1/(K-1)); 0 for one replica");
+      }
+    }
+  } catch (const H5::Exception& ex) {
+    throw std::runtime_error(part.string() + ": cannot write the ensemble (" + ex.getDetailMsg() + ")");
+  }
+  renameIntoPlace(part, file);
+}
+
+Ensemble writeEnsembleOf(const fs::path& dir, const std::vector<fs::path>& replica_dirs) {
+  std::vector<RunDiagnostics> runs;
+  for (const fs::path& r : replica_dirs) runs.push_back(render::readRunDiagnostics(r));
+  Ensemble e = summariseReplicas(runs);
+  writeEnsembleH5(dir / "ensemble.h5", e);
+  return e;
+}
+
+}  // namespace rbcflow::app
