@@ -6,7 +6,7 @@ target_include_directories(rbcflow_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::Threads)
 
 add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
-  sweep.cpp sweep_mpi.cpp cmd_report.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
+  sweep.cpp sweep_mpi.cpp sensitivity.cpp cmd_report.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
 # Sweeps over MPI ranks (Open MPI); without MPI, rbcflow sweep runs in one process.
 if(MPI_C_FOUND)
   target_link_libraries(rbcflow PRIVATE MPI::MPI_C)

@@ -77,6 +77,18 @@ struct BenchOptions {
 };
 int benchCommand(const BenchOptions& o);
 
+// rbcflow bench --sensitivity [SCENE] (app/sensitivity.cpp).
+struct SensitivityOptions {
+  std::string scene;  // empty: assets/scenes/capillary_two_cells.toml
+  std::string out;    // empty: out/sensitivity/<scene stem>
+  std::vector<std::string> overrides;  // --set, in every run
+  double dx = 0;   // > 0: the reference's spacing (atResolution); the dx knob is 3/4 of it [m]
+  double end = 0;  // > 0: time.end of every run [s]
+  int threads = 0;  // OpenMP threads per run; 0: all cores
+  bool json = false;
+};
+int sensitivityCommand(const SensitivityOptions& o);
+
 int keysCommand();
 
 struct ShapeOptions {

@@ -14,6 +14,17 @@ namespace rbcflow::app {
 namespace fs = std::filesystem;
 using render::RunDiagnostics;
 
+double seriesAt(const std::vector<double>& ts, const std::vector<double>& v, double t) {
+  const std::size_t n = std::min(ts.size(), v.size());
+  if (n == 0 || t > ts[n - 1] + 1e-9 || t < ts.front() - 1e-9) return NAN;
+  const auto it = std::lower_bound(ts.begin(), ts.begin() + std::ptrdiff_t(n), t - 1e-12);
+  const std::size_t k = std::size_t(it - ts.begin());
+  if (k == 0) return v[0];
+  if (k >= n) return v[n - 1];
+  const double w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+  return v[k - 1] + w * (v[k] - v[k - 1]);
+}
+
 fs::path replicaDir(const fs::path& out, int r) { return out / ("replica_" + std::to_string(r)); }
 
 std::string replicaOverride(int base_seed, int r) {

@@ -13,6 +13,10 @@
 
 namespace rbcflow::app {
 
+// The value of series `v` (rows at times `t`) at `time`, linear between rows; NaN outside the
+// rows' span (1e-9 of slack for rounding).
+double seriesAt(const std::vector<double>& t, const std::vector<double>& v, double time);
+
 // The folder of replica r of a run into `out`: OUT/replica_<r>.
 std::filesystem::path replicaDir(const std::filesystem::path& out, int r);
 

@@ -4,6 +4,7 @@
 // tolerance and its reason are in the rule. The evaluation time is the paper's (0.4 ms in the
 // uniform capillary) or, for a shorter run, its end, which the numbers then name.
 #include "app/findings.hpp"
+#include "app/ensemble.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -40,15 +41,7 @@ std::string fmt(const char* f, double v) { return formatf(f, v); }
 
 // The value of a cell's series at time t [ms], linear between rows; NaN past the run's end.
 double at(const StudyRun& r, std::size_t cell, Series s, double t) {
-  const auto& ts = r.diag->t;
-  const auto& v = r.diag->cells[cell].*s;
-  if (v.empty() || t > ts.back() + 1e-9 || t < ts.front() - 1e-9) return NAN;
-  const auto it = std::lower_bound(ts.begin(), ts.end(), t - 1e-12);
-  const std::size_t k = std::size_t(it - ts.begin());
-  if (k == 0) return v[0];
-  if (k >= ts.size()) return v.back();
-  const double w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
-  return v[k - 1] + w * (v[k] - v[k - 1]);
+  return seriesAt(r.diag->t, r.diag->cells[cell].*s, t);
 }
 
 // The mean of a cell's series over the rows with t in [t0, t1] [ms].

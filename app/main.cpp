@@ -108,12 +108,28 @@ int main(int argc, char** argv) {
       "--convergence", bench.convergence,
       "Run the single-cell capillary at each --dx to --end and print DI, velocity, particles, "
       "steps and wall time per spacing, with the differences to the finest");
-  c_bench->add_option("--dx", bench.dx, "Particle spacings for --convergence [m]")
-      ->check(kFinite & CLI::Range(5e-8, 1e-6))
-      ->needs(bench_conv);
-  c_bench->add_option("--end", bench.end, "Simulated time for --convergence [s] (default 2e-4)")
-      ->check(CLI::Range(1e-7, 1e-2))
-      ->needs(bench_conv);
+  SensitivityOptions sens;
+  bool sensitivity = false;
+  auto* bench_sens = c_bench->add_flag(
+      "--sensitivity", sensitivity, "Run SCENE (default: the two-cell capillary) under each numerical knob "
+      "alone (sound-speed factor 20/40/80, time.cfl 1/0.5, dx and 3/4 dx, sph.h_factor 1.2/1.5, "
+      "4 replicas) and print each cell's DI, velocity and centre distance at 1/4..4/4 of the end, "
+      "with the differences to the reference and to the replica spread (a resumable sweep into "
+      "--out; under mpirun over the ranks)");
+  bench_sens->excludes(bench_conv);
+  c_bench->add_option("scene", sens.scene, "Scene of --sensitivity")->needs(bench_sens);
+  c_bench->add_option("--out", sens.out, "Run folders of --sensitivity (default: "
+                                         "out/sensitivity/<scene name>)")->needs(bench_sens);
+  c_bench->add_option("--set", sens.overrides, "Override a scene key in every run of "
+                                               "--sensitivity: key.path=value")->needs(bench_sens);
+  auto* bench_dx = c_bench->add_option(
+      "--dx", bench.dx, "Particle spacings for --convergence [m]; with --sensitivity one "
+                        "spacing, the reference's (cells rescaled; default: the scene's)")
+      ->check(kFinite & CLI::Range(5e-8, 1e-6));
+  auto* bench_end = c_bench->add_option(
+      "--end", bench.end, "Simulated time for --convergence [s] (default 2e-4); with "
+                          "--sensitivity time.end of every run (default: the scene's)")
+      ->check(CLI::Range(1e-7, 1e-2));
 
   auto* c_keys = cli.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
@@ -214,6 +230,17 @@ int main(int argc, char** argv) {
     cli.parse(argc, argv);
     if (*c_run && run.scene.empty() && run.restart.empty())
       throw CLI::RequiredError("run needs a scene file or --restart CHECKPOINT");
+    // --dx and --end belong to --convergence or --sensitivity; --sensitivity takes one spacing.
+    if (*c_bench && !bench.convergence && !*bench_sens && (bench_dx->count() || bench_end->count()))
+      throw CLI::ValidationError("--dx and --end need --convergence or --sensitivity");
+    if (*c_bench && *bench_sens) {
+      if (bench_dx->count() > 1)
+        throw CLI::ValidationError("--sensitivity takes one --dx: the reference's spacing");
+      if (bench_dx->count()) sens.dx = bench.dx.front();
+      if (bench_end->count()) sens.end = bench.end;
+      if (c_bench->get_option("--threads")->count()) sens.threads = bench.threads.front();
+      sens.json = bench.json;
+    }
   } catch (const CLI::ParseError& e) {
     const int code = cli.exit(e);
     return code == 0 ? kExitOk : kExitBadInput;
@@ -224,6 +251,7 @@ int main(int argc, char** argv) {
     if (*c_run) return runCommand(run);
     if (*c_check) return checkCommand(check_scene, check_overrides);
     if (*c_val) return validateCommand(val);
+    if (*c_bench && *bench_sens) return sensitivityCommand(sens);
     if (*c_bench) return benchCommand(bench);
     if (*c_keys) return keysCommand();
     if (*c_shape) return shapeCommand(shape);

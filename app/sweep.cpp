@@ -94,6 +94,24 @@ void copyRunKeys(json& to, const json& from) {
 
 // ---- the plan -----------------------------------------------------------------------------
 
+std::optional<SceneSpec> prepareSweepJob(SweepJob& j, bool print, const std::string& prefix) {
+  const ParseResult p = parseSceneFile(j.scene, j.overrides);
+  std::vector<SceneError> errors = p.errors;
+  std::optional<SceneSpec> spec = p.spec;
+  if (spec && j.dx > 0) spec = atResolution(*spec, j.dx);
+  if (spec) {
+    auto more = checkScene(*spec);
+    errors.insert(errors.end(), more.begin(), more.end());
+  }
+  if (print) printErrors(errors, prefix);
+  if (!errors.empty() || !spec) return std::nullopt;
+  j.resolved = sceneIdentity(*spec);
+  const Derived d = derive(*spec);
+  const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
+  j.cost = double(d.nx) * d.ny * spec->end_time / dt;
+  return spec;
+}
+
 std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
   SweepPlan plan;
   plan.out = !o.out.empty() ? fs::path(o.out)
@@ -134,24 +152,12 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
         j.dx = o.dx;
         j.replica = v.replicas > 1 ? rep : -1;
         j.dir = v.replicas > 1 ? replicaDir(dir, rep) : dir;
-        const ParseResult p = parseSceneFile(j.scene, j.overrides);
-        std::vector<SceneError> errors = p.errors;
-        std::optional<SceneSpec> spec = p.spec;
-        if (spec && j.dx > 0) spec = atResolution(*spec, j.dx);
-        if (spec) {
-          auto more = checkScene(*spec);
-          errors.insert(errors.end(), more.begin(), more.end());
-        }
-        if (print) printErrors(errors, stem + "/" + v.name + ": ");
-        if (!errors.empty() || !spec) {
+        const std::optional<SceneSpec> spec = prepareSweepJob(j, print, stem + "/" + v.name + ": ");
+        if (!spec) {
           ++bad;
           break;
         }
         if (rep == 0) base_seed = spec->lattice_seed;
-        j.resolved = sceneIdentity(*spec);
-        const Derived d = derive(*spec);
-        const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
-        j.cost = double(d.nx) * d.ny * spec->end_time / dt;
         plan.jobs.push_back(std::move(j));
       }
     }
@@ -792,6 +798,12 @@ int sweepCommand(const SweepOptions& o) {
                    plan->jobs.size(), plan->studies.size(), plan->studies.size() == 1 ? "y" : "ies");
     return kExitOk;
   }
+  return executeSweep(*plan, o, mpi.get());
+}
+
+int executeSweep(const SweepPlan& plan_in, const SweepOptions& o, SweepTransport* mpi) {
+  const bool coordinator = !mpi || mpi->rank() == 0;
+  const SweepPlan* plan = &plan_in;
   std::error_code ec;
   fs::create_directories(plan->out, ec);
   if (ec) {
@@ -803,7 +815,7 @@ int sweepCommand(const SweepOptions& o) {
   g_stop = false;
   for (int s : {SIGINT, SIGTERM, SIGHUP}) std::signal(s, onStopSignal);
   if (!coordinator) return sweepWorker(*plan, o, *mpi);
-  Coordinator c(*plan, o, mpi.get());
+  Coordinator c(*plan, o, mpi);
   return c.run();
 }
 

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "solver/scene_spec.hpp"
+
 namespace rbcflow::app {
 
 struct SweepOptions {
@@ -59,6 +61,10 @@ struct SweepPlan {
   std::vector<SweepJob> jobs;
 };
 
+// Parse and check job j's scene (its file, overrides and dx), and set its resolved scene and
+// expected cost. Errors are printed with `prefix` when `print`; empty optional on bad input.
+std::optional<SceneSpec> prepareSweepJob(SweepJob& j, bool print, const std::string& prefix);
+
 // Parse the studies and check every variation (errors printed when `print`, file:line: key:
 // reason); the same plan on every rank. Empty optional on bad input.
 std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print = true);
@@ -84,5 +90,11 @@ nlohmann::json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fres
 nlohmann::json summariseRunFolder(const std::filesystem::path& dir);
 
 int sweepCommand(const SweepOptions& o);
+
+// Run a plan (planSweep's, or one built by another command such as bench --sensitivity) with the
+// coordinator on rank 0 and workers on the others; `mpi` is null outside mpirun. Returns the
+// sweep's exit code (0 all complete, 3 some failed, 130 interrupted).
+class SweepTransport;
+int executeSweep(const SweepPlan& plan, const SweepOptions& o, SweepTransport* mpi);
 
 }  // namespace rbcflow::app
