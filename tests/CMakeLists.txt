@@ -6,6 +6,7 @@ add_executable(rbcflow_tests
   test_bounds.cpp
   test_cells.cpp
   test_cli.cpp
+  test_ensemble.cpp
   test_eos.cpp
   test_gui.cpp
   test_h5_output.cpp

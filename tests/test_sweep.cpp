@@ -301,6 +301,123 @@ TEST(Sweep, VariationsOfTheSameSceneRunOnce) {
   EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
 }
 
+// The velocity of cell `c` in every row of RUN/diagnostics.h5 [m/s].
+std::vector<double> velocities(const fs::path& run, int c) {
+  H5::H5File f((run / "diagnostics.h5").string(), H5F_ACC_RDONLY);
+  H5::DataSet ds = f.openDataSet("/cells/cell_" + std::to_string(c) + "/velocity_x");
+  std::vector<double> v(ds.getSpace().getSimpleExtentNpoints());
+  ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return v;
+}
+
+// rbcflow run --replicas 3: three runs whose resolved scenes differ only in the lattice seed
+// (0, 1, 2), whose trajectories differ, but by far less than the physics moves them; and their
+// ensemble beside them.
+TEST(Replicas, RunWritesEachReplicaAndTheirEnsemble) {
+  const fs::path dir = scratch("run_replicas");
+  ASSERT_EQ(sh(kBin + " run " + kScene + kCoarse + " --set time.end=1e-5 --replicas 3 --out " +
+               (dir / "r").string() + " 2>" + (dir / "log").string()), 0) << "see " << dir / "log";
+  std::vector<std::string> scenes;
+  for (int r = 0; r < 3; ++r) {
+    const fs::path run = dir / "r" / ("replica_" + std::to_string(r));
+    std::ifstream f(run / "scene.resolved.toml");
+    std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("lattice_seed = " + std::to_string(r)), std::string::npos) << run;
+    // Less the run id and the seed, the scenes are the same.
+    text = std::regex_replace(text, std::regex("# Run [^\n]*\n|lattice_seed = \\d+"), "");
+    scenes.push_back(text);
+  }
+  EXPECT_EQ(scenes[0], scenes[1]);
+  EXPECT_EQ(scenes[0], scenes[2]);
+  const std::vector<double> u0 = velocities(dir / "r" / "replica_0", 0),
+                            u1 = velocities(dir / "r" / "replica_1", 0);
+  ASSERT_EQ(u0.size(), u1.size());
+  EXPECT_NE(u0.back(), u1.back()) << "a replica ran the reference's exact trajectory";
+  // 1e-6 dx of the lattice moves a cell's velocity after 10 us by about 1e-4 of it (measured
+  // 0.01 % at 20 us); 1e-2 would mean the perturbation is not far below the physics.
+  EXPECT_LT(std::abs(u1.back() - u0.back()), 1e-2 * std::abs(u0.back()));
+  ASSERT_TRUE(fs::exists(dir / "r" / "ensemble.h5"));
+  H5::H5File f((dir / "r" / "ensemble.h5").string(), H5F_ACC_RDONLY);
+  int replicas = 0;
+  f.openAttribute("replicas").read(H5::PredType::NATIVE_INT, &replicas);
+  EXPECT_EQ(replicas, 3);
+  H5::DataSet mx = f.openDataSet("/cells/cell_0/velocity_x/max");
+  std::vector<double> hi(mx.getSpace().getSimpleExtentNpoints());
+  mx.read(hi.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(hi.size(), u0.size());
+  EXPECT_GE(hi.back(), std::max(u0.back(), u1.back()));
+}
+
+// replicas = 2 in a study: each variation is two jobs in DIR/<variation>/replica_<r>, recorded
+// with their index in sweep.json, and ensemble.h5 is written beside them; a rerun runs nothing.
+TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
+  const fs::path dir = scratch("study_replicas");
+  const fs::path study = dir / "s.toml";
+  std::ofstream(study) << "scene = \"" << kScene << "\"\nreplicas = 2\n"
+                       << "[[variation]]\nname = \"near\"\nset = [\"cells[1].center=[6e-6, 4.8e-6]\"]\n"
+                       << "[[variation]]\nname = \"far\"\nset = [\"cells[1].center=[8e-6, 4.8e-6]\"]\n";
+  const std::string cmd = kBin + " sweep " + study.string() + kCoarse + " --set time.end=1e-5 --out " +
+                          (dir / "out").string() + " 2>>" + (dir / "log").string();
+  ASSERT_EQ(sh(cmd), 0) << "see " << dir / "log";
+  const json sweep = readJson(dir / "out" / "sweep.json");
+  ASSERT_EQ(sweep["variations"].size(), 4u);
+  std::set<std::pair<std::string, int>> jobs;
+  for (const json& v : sweep["variations"]) {
+    EXPECT_EQ(v["status"], "complete") << v.dump();
+    jobs.insert({v["variation"], v["replica"].get<int>()});
+    EXPECT_EQ(v["dir"], v["variation"].get<std::string>() + "/replica_" +
+                            std::to_string(v["replica"].get<int>()));
+  }
+  EXPECT_EQ(jobs, (std::set<std::pair<std::string, int>>{{"near", 0}, {"near", 1}, {"far", 0}, {"far", 1}}));
+  EXPECT_TRUE(fs::exists(dir / "out" / "near" / "ensemble.h5"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "far" / "ensemble.h5"));
+  ASSERT_EQ(sh(cmd), 0);
+  for (const json& v : readJson(dir / "out" / "sweep.json")["variations"])
+    EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
+}
+
+// rbcflow bench --sensitivity on a coarse, short capillary: one row per case (each knob value
+// that differs from the scene's, a finer spacing, three replicas), the reference's differences
+// zero, and the replica spread present; a rerun continues the sweep and runs nothing.
+TEST(Sensitivity, TablesEveryKnobAgainstTheReferenceAndTheReplicaSpread) {
+  const fs::path dir = scratch("sensitivity");
+  const std::string cmd = kBin + " bench --sensitivity " + kScene + " --dx 0.4e-6 --end 1e-5 "
+                          "--set output.interval=2.5e-6 --set output.plots=false --threads 1 "
+                          "--json --out " + (dir / "s").string();
+  ASSERT_EQ(sh(cmd + " >" + (dir / "table.json").string() + " 2>" + (dir / "log").string()), 0)
+      << "see " << dir / "log";
+  std::ifstream f(dir / "table.json");
+  std::map<std::string, json> rows;
+  json spread;
+  for (std::string line; std::getline(f, line);) {
+    const json j = json::parse(line);
+    if (j["case"] == "sensitivity") rows[j["name"]] = j;
+    else if (j["case"] == "sensitivity_spread") spread = j;
+  }
+  // The shipped scene: sound-speed factor 40, cfl 1, h_factor 1.2; 0.4 um refines to 0.2 um,
+  // the largest spacing of at most 0.3 um that divides 50 x 9.6 um.
+  for (const char* name : {"reference", "sound_speed_factor_20", "sound_speed_factor_80", "cfl_0.5",
+                           "dx_0.2um", "h_factor_1.5", "replica_1", "replica_2", "replica_3"}) {
+    ASSERT_TRUE(rows.count(name)) << name;
+    EXPECT_EQ(rows[name]["status"], "complete") << name;
+    ASSERT_EQ(rows[name]["cells"].size(), 2u) << name;
+    ASSERT_EQ(rows[name]["t"].size(), 4u);
+  }
+  EXPECT_EQ(rows.size(), 9u);
+  EXPECT_DOUBLE_EQ(rows["reference"]["t"][3].get<double>(), 1e-5);
+  EXPECT_GT(rows["dx_0.2um"]["particles"].get<double>(), 3.5 * rows["reference"]["particles"].get<double>());
+  EXPECT_GT(rows["cfl_0.5"]["steps"].get<double>(), 1.9 * rows["reference"]["steps"].get<double>());
+  for (const json& c : rows["reference"]["cells"])
+    for (const json& d : c["di_diff"]) EXPECT_EQ(d.get<double>(), 0.0);
+  // The replicas differ from each other, and the spread says by how much.
+  ASSERT_EQ(spread["replicas"], 4);
+  EXPECT_GT(spread["cells"][0]["velocity_x"][3].get<double>(), 0.0);
+  EXPECT_NE(rows["replica_1"]["cells"][0]["velocity_x_diff"][3].get<double>(), 0.0);
+  ASSERT_EQ(sh(cmd + " >/dev/null 2>" + (dir / "log2").string()), 0);
+  for (const json& v : readJson(dir / "s" / "sweep.json")["variations"])
+    EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
+}
+
 // The report of a coarse sweep opens from disk in headless Chromium: the page loads, every image
 // decodes, and the findings table has one row per finding of the study.
 TEST(Report, OpensInAHeadlessBrowserWithEveryImageAndFinding) {
