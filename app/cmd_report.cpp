@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
+#include "app/ensemble.hpp"
 #include "app/findings.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
@@ -65,9 +66,17 @@ struct StudySection {
   std::string name, title, file, findings_key;
   fs::path sweep_dir;
   json sweep;                   // the folder's sweep.json
-  std::vector<json> records;    // its variations' objects
+  std::vector<json> records;    // its runs' objects (one per replica of a replicated variation)
   std::vector<fs::path> dirs;   // their run folders
+  std::vector<StudyRun> jobs;   // their runs
+  // One per variation: its run, or the mean of its replicas (with their range as a band); the
+  // folder whose frames show it; and, for a replicated variation, its replicas' indices in jobs.
   std::vector<StudyRun> runs;
+  std::vector<fs::path> run_dirs;
+  std::vector<std::vector<std::size_t>> replicas;
+  // Replica set r: replica r of every replicated variation, the one run of the others; empty
+  // when no variation has replicas.
+  std::vector<std::vector<StudyRun>> replica_sets;
   std::vector<std::string> notes;
 };
 
@@ -127,6 +136,8 @@ std::vector<StudySection> readSweep(const fs::path& dir) {
     sec.findings_key = s.value("findings", "");
     sec.sweep_dir = dir;
     sec.sweep = sweep;
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<std::size_t>> members;  // variation -> its runs in jobs
     for (const json& v : sweep["variations"]) {
       if (v.value("study", "") != sec.name) continue;
       sec.records.push_back(v);
@@ -149,8 +160,49 @@ std::vector<StudySection> readSweep(const fs::path& dir) {
       }
       // Only complete runs decide a finding; the others are listed as what they are.
       if (r.status != "complete") r.diag.reset();
-      sec.runs.push_back(std::move(r));
+      if (!members.count(r.variation)) order.push_back(r.variation);
+      members[r.variation].push_back(sec.jobs.size());
+      sec.jobs.push_back(std::move(r));
     }
+    // Each variation: its run, or the mean of its replicas when every one is complete.
+    std::size_t k_min = SIZE_MAX;
+    for (const std::string& name : order) {
+      const std::vector<std::size_t>& idx = members[name];
+      sec.run_dirs.push_back(sec.dirs[idx[0]]);
+      if (!sec.records[idx[0]].contains("replica")) {
+        sec.runs.push_back(sec.jobs[idx[0]]);
+        sec.replicas.emplace_back();
+        continue;
+      }
+      StudyRun m;
+      m.variation = name;
+      m.spec = sec.jobs[idx[0]].spec;
+      m.status = "complete";
+      std::vector<render::RunDiagnostics> diags;
+      for (std::size_t i : idx) {
+        if (sec.jobs[i].status != "complete") m.status = sec.jobs[i].status;
+        else if (sec.jobs[i].diag) diags.push_back(*sec.jobs[i].diag);
+      }
+      if (m.status == "complete" && diags.size() == idx.size()) {
+        try {
+          m.diag = ensembleMean(summariseReplicas(diags),
+                                name + " (mean of " + std::to_string(idx.size()) + ")");
+        } catch (const std::exception& e) {
+          sec.notes.push_back(name + ": " + e.what());
+          m.status = "not replicas of one scene";
+        }
+      }
+      sec.runs.push_back(std::move(m));
+      sec.replicas.push_back(idx);
+      k_min = std::min(k_min, idx.size());
+    }
+    if (k_min != SIZE_MAX)
+      for (std::size_t r = 0; r < k_min; ++r) {
+        std::vector<StudyRun> set;
+        for (std::size_t p = 0; p < sec.runs.size(); ++p)
+          set.push_back(sec.replicas[p].empty() ? sec.runs[p] : sec.jobs[sec.replicas[p][r]]);
+        sec.replica_sets.push_back(std::move(set));
+      }
     out.push_back(std::move(sec));
   }
   return out;
@@ -162,6 +214,7 @@ table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
 td, th { border: 1px solid #ccc; padding: 3px 6px; vertical-align: top; text-align: left; }
 th { background: #f0f0f0; }
 td.pass { background: #d8f5d0; } td.fail { background: #f8d0d0; } td.notrun { background: #eee; }
+td.spread { background: #f8ecc0; }
 .figs img { width: 49%; }
 .strip figure { display: inline-block; width: 32%; margin: 0 0 0.5em; } .strip img { width: 100%; }
 .small { color: #666; font-size: 0.85em; }
@@ -179,7 +232,13 @@ window.addEventListener('load', function () {
 )js";
 
 std::string verdictClass(Finding::Verdict v) {
-  return v == Finding::Verdict::Pass ? "pass" : v == Finding::Verdict::Fail ? "fail" : "notrun";
+  switch (v) {
+    case Finding::Verdict::Pass: return "pass";
+    case Finding::Verdict::Fail: return "fail";
+    case Finding::Verdict::WithinSpread: return "spread";
+    case Finding::Verdict::NotRun: break;
+  }
+  return "notrun";
 }
 
 }  // namespace
@@ -214,7 +273,7 @@ int reportCommand(const ReportOptions& o) {
 
   std::ostringstream body, summary;
   json report = {{"page", page.string()}, {"studies", json::array()}};
-  int counts[3] = {0, 0, 0};
+  int counts[4] = {0, 0, 0, 0};  // by Finding::Verdict
   render::OffscreenContext gl;
   std::map<std::string, int> used_names;
   for (StudySection& s : sections) {
@@ -231,7 +290,8 @@ int reportCommand(const ReportOptions& o) {
          << "</p>\n";
 
     // The findings.
-    const std::vector<Finding> findings = checkFindings(s.findings_key, s.runs);
+    const std::vector<Finding> findings =
+        checkFindingsWithReplicas(s.findings_key, s.runs, s.replica_sets);
     json jf = json::array();
     if (!findings.empty()) {
       body << "<table class=\"findings\"><tr><th>finding</th><th>the paper</th><th>numbers</th>"
@@ -250,29 +310,36 @@ int reportCommand(const ReportOptions& o) {
                       {"verdict", verdictName(f.verdict)}});
       }
       body << "</table>\n";
-      body << "<p class=\"small\">No replica spread is measured yet: a margin is a difference "
-              "between single runs, so a margin smaller than the model's run-to-run spread "
-              "(README, \"Speed against error\") is not decisive.</p>\n";
+      if (s.replica_sets.empty())
+        body << "<p class=\"small\">These runs have no replicas (<code>replicas = K</code> in the "
+                "study): a margin is a difference between single runs, so a margin smaller than "
+                "the model's run-to-run spread (README, \"What the numbers are worth\") is not "
+                "decisive.</p>\n";
+      else
+        body << "<p class=\"small\">Each variation is the mean of " << s.replica_sets.size()
+             << " or more replicas (runs that differ only by the 1e-6 dx jitter of the initial "
+                "lattice); a verdict stands only when every replica set gives it, else it is "
+                "\"within spread\".</p>\n";
     }
 
     // The figures: every complete run with cells, overlaid.
-    std::vector<fs::path> plotted;
-    std::vector<std::string> names;
-    for (std::size_t i = 0; i < s.runs.size(); ++i)
-      if (s.runs[i].diag && !s.runs[i].diag->cells.empty()) {
-        plotted.push_back(s.dirs[i]);
-        names.push_back(s.runs[i].variation);
+    std::vector<render::RunDiagnostics> plotted;
+    for (const StudyRun& r : s.runs)
+      if (r.diag && !r.diag->cells.empty()) {
+        plotted.push_back(*r.diag);
+        if (plotted.back().lower.empty()) plotted.back().name = r.variation;
       }
     if (!plotted.empty()) {
       try {
-        for (const std::string& note : render::writeRunPlots(plotted, sdir, names)) s.notes.push_back(note);
+        for (const std::string& note : render::writeDiagnosticsPlots(plotted, sdir)) s.notes.push_back(note);
         body << "<div class=\"figs\">";
         for (const std::string& name : render::plotFileNames())
           if (fs::exists(sdir / "plots" / name))
             body << "<img src=\"" << href(sdir / "plots" / name, page_dir) << "\" alt=\""
                  << esc(s.name + " " + name) << "\">";
         body << "</div>\n<p class=\"small\">Each curve is a variation (line style) and a cell by "
-                "its role (colour).</p>\n";
+                "its role (colour); the mean of a variation's replicas is drawn with their range "
+                "as a band.</p>\n";
       } catch (const std::exception& e) {
         s.notes.push_back(std::string("plots: ") + e.what());
       }
@@ -280,11 +347,12 @@ int reportCommand(const ReportOptions& o) {
 
     // One variation's frames at the paper's snapshot times: the first complete one.
     for (std::size_t i = 0; i < s.runs.size(); ++i) {
-      if (!s.runs[i].diag || !fs::exists(s.dirs[i] / "series.pvd")) continue;
+      if (!s.runs[i].diag || !fs::exists(s.run_dirs[i] / "series.pvd")) continue;
       try {
         const auto shots = renderSnapshots(
-            gl, s.dirs[i], snapshotTimes(s.findings_key, s.runs[i].diag->t.back() * 1e-3), sdir);
-        body << "<p>Frames of <b>" << esc(s.runs[i].variation) << "</b>:</p><div class=\"strip\">";
+            gl, s.run_dirs[i], snapshotTimes(s.findings_key, s.runs[i].diag->t.back() * 1e-3), sdir);
+        body << "<p>Frames of <b>" << esc(s.runs[i].variation)
+             << (s.replicas[i].empty() ? "" : " (replica 0)") << "</b>:</p><div class=\"strip\">";
         for (const auto& [png, t] : shots)
           body << "<figure><img src=\"" << href(png, page_dir) << "\" alt=\"frame at t = "
                << fmt("%.3g", t * 1e3) << " ms\"><figcaption>t = " << fmt("%.3g", t * 1e3)
@@ -307,7 +375,9 @@ int reportCommand(const ReportOptions& o) {
       std::string starts;
       for (const auto& x : v.value("starts", json::array())) starts += (starts.empty() ? "" : "; ") + x.get<std::string>();
       if (v.contains("same_as")) starts = "the same run as " + v.value("same_as", "");
-      body << "<tr><td>" << esc(v.value("variation", "")) << "</td><td>" << esc(v.value("status", ""))
+      const std::string label = v.value("variation", "") +
+                                (v.contains("replica") ? " replica " + std::to_string(v.value("replica", 0)) : "");
+      body << "<tr><td>" << esc(label) << "</td><td>" << esc(v.value("status", ""))
            << (v.contains("cause") ? "<br><span class=\"small\">" + esc(v.value("cause", "")) + "</span>" : "")
            << "</td><td class=\"small\">" << set << "</td><td>"
            << (v.contains("steps") ? std::to_string(v.value("steps", 0ull)) : "") << "</td><td>"
@@ -349,6 +419,7 @@ int reportCommand(const ReportOptions& o) {
   html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rbcflow report"
        << "</title><style>" << kStyle << "</style></head><body>\n<h1>rbcflow: the paper's studies</h1>\n"
        << "<p>Findings: <b>" << counts[0] << " pass</b>, <b>" << counts[1] << " fail</b>, <b>"
+       << counts[3] << " within spread</b>, <b>"
        << counts[2] << " not run</b>. A finding is checked on complete runs only; \"not run\" "
        << "says what it lacks.</p>\n<table class=\"summary\"><tr><th>finding</th><th>the paper</th>"
        << "<th>verdict</th></tr>\n" << summary.str() << "</table>\n" << meta.str() << body.str()
@@ -356,6 +427,7 @@ int reportCommand(const ReportOptions& o) {
   report["pass"] = counts[0];
   report["fail"] = counts[1];
   report["not_run"] = counts[2];
+  report["within_spread"] = counts[3];
   try {
     writeTextAtomically(page, html.str());
     writeTextAtomically(page_dir / (page.stem().string() + ".json"), report.dump(2) + "\n");
@@ -363,8 +435,8 @@ int reportCommand(const ReportOptions& o) {
     std::fprintf(stderr, "rbcflow report: %s\n", e.what());
     return kExitFailure;
   }
-  std::fprintf(stderr, "rbcflow report: %d pass, %d fail, %d not run; %s\n", counts[0], counts[1],
-               counts[2], page.c_str());
+  std::fprintf(stderr, "rbcflow report: %d pass, %d fail, %d within spread, %d not run; %s\n",
+               counts[0], counts[1], counts[3], counts[2], page.c_str());
   return kExitOk;
 }
 

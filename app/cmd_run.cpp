@@ -121,17 +121,14 @@ int keysCommand() {
 
 // After the files are closed: the plots of the per-cell diagnostics and the movie, as the scene
 // asks. Their errors are reported; `strict` makes them an exception (a run that completed).
-// `runs` are the folders plotted (default: `out` alone).
-void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict,
-                   const std::vector<std::filesystem::path>& runs = {}) {
+void plotsAndMovie(const std::filesystem::path& out, const SceneSpec& spec, bool strict) {
   try {
     if (spec.plots && !spec.cells.empty()) {
-      for (const std::string& note :
-           render::writeRunPlots(runs.empty() ? std::vector<std::filesystem::path>{out} : runs, out))
+      for (const std::string& note : render::writeRunPlots({out}, out))
         std::fprintf(stderr, "rbcflow: %s\n", note.c_str());
       std::fprintf(stderr, "rbcflow: plots in %s\n", (out / "plots").c_str());
     }
-    if (spec.render_movie && runs.empty())
+    if (spec.render_movie)
       std::fprintf(stderr, "rbcflow: movie %s\n", encodeMovie(out, spec.render_fps).c_str());
   } catch (const std::exception& e) {
     if (strict) throw;
@@ -151,7 +148,7 @@ std::uint64_t nextRow(double t, double interval) {
 }
 
 // rbcflow run --replicas K: replica r is the scene with lattice seed (its own) + r, run into
-// OUT/replica_<r> one after the other; then OUT/ensemble.h5, plots of every replica in OUT/plots,
+// OUT/replica_<r> one after the other; then OUT/ensemble.h5, plots of their mean and range in OUT/plots,
 // and each cell's spread at the end. A replica that fails or is interrupted ends the command
 // with its exit code; the ensemble is written only when all are complete.
 int runReplicas(const RunOptions& o) {
@@ -174,7 +171,16 @@ int runReplicas(const RunOptions& o) {
   }
   try {
     const Ensemble e = writeEnsembleOf(out, dirs);
-    if (spec->plots && !spec->cells.empty()) plotsAndMovie(out, *spec, false, dirs);
+    // The mean of the replicas with their range as a band.
+    if (spec->plots && !spec->cells.empty()) {
+      try {
+        render::writeDiagnosticsPlots(
+            {ensembleMean(e, "mean of " + std::to_string(e.replicas()))}, out);
+        if (!o.quiet) std::fprintf(stderr, "rbcflow: plots in %s\n", (out / "plots").c_str());
+      } catch (const std::exception& ex) {
+        std::fprintf(stderr, "rbcflow: %s\n", ex.what());
+      }
+    }
     if (o.quiet) return kExitOk;
     std::fprintf(stderr, "\n  %zu replicas at t = %g ms: mean [min, max]\n  cell  role        "
                  "DI                          u [mm/s]\n", e.replicas(), e.t.empty() ? 0.0 : e.t.back());

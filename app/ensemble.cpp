@@ -140,7 +140,19 @@ void writeVector(H5::Group& g, const std::string& name, const std::vector<double
 }  // namespace
 
 RunDiagnostics ensembleMean(const Ensemble& e, const std::string& name) {
-  return asRun(e, name, false);
+  RunDiagnostics d = asRun(e, name, false);
+  // The band: the smallest and the largest replica's values.
+  for (const Ensemble::Cell& c : e.cells) {
+    RunDiagnostics::Cell lo, hi;
+    lo.role = hi.role = c.role;
+    for (const Quantity& q : kQuantities) {
+      lo.*q.series = (c.*q.stat).min;
+      hi.*q.series = (c.*q.stat).max;
+    }
+    d.lower.push_back(std::move(lo));
+    d.upper.push_back(std::move(hi));
+  }
+  return d;
 }
 
 RunDiagnostics ensembleSpread(const Ensemble& e, const std::string& name) {

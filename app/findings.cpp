@@ -21,6 +21,7 @@ const char* verdictName(Finding::Verdict v) {
     case Finding::Verdict::Pass: return "pass";
     case Finding::Verdict::Fail: return "fail";
     case Finding::Verdict::NotRun: return "not run";
+    case Finding::Verdict::WithinSpread: return "within spread";
   }
   return "?";
 }
@@ -807,6 +808,33 @@ std::vector<Finding> checkFindings(const std::string& section, const std::vector
   else if (section.rfind("3.4", 0) == 0 || section.rfind("3.5", 0) == 0) oneCellVaried(section, runs, out);
   else if (section == "3.6") stenosis(runs, out);
   else if (section == "validation") shear(runs, out);
+  return out;
+}
+
+std::vector<Finding> checkFindingsWithReplicas(const std::string& section,
+                                               const std::vector<StudyRun>& mean,
+                                               const std::vector<std::vector<StudyRun>>& replica_sets) {
+  std::vector<Finding> out = checkFindings(section, mean);
+  if (replica_sets.empty()) return out;
+  std::vector<std::vector<Finding>> per;
+  for (const std::vector<StudyRun>& set : replica_sets) per.push_back(checkFindings(section, set));
+  const std::string k = std::to_string(replica_sets.size());
+  for (Finding& f : out) {
+    f.rule += "; with " + k + " replicas the verdict on their mean stands only when each replica "
+              "set (replica r of every variation) gives it too, else the margin is within the "
+              "run-to-run spread";
+    if (f.verdict == Verdict::NotRun) continue;
+    std::string disagree;
+    for (std::size_t r = 0; r < per.size(); ++r)
+      for (const Finding& g : per[r])
+        if (g.id == f.id && g.verdict != f.verdict)
+          disagree += (disagree.empty() ? "" : ", ") + std::to_string(r) + " (" +
+                      verdictName(g.verdict) + ": " + g.numbers + ")";
+    f.numbers = "mean of " + k + " replicas: " + f.numbers;
+    if (disagree.empty()) continue;
+    f.verdict = Verdict::WithinSpread;
+    f.numbers += "; replica sets that disagree: " + disagree;
+  }
   return out;
 }
 

@@ -2,6 +2,8 @@
 #include "render/plots.hpp"
 
 #include <H5Cpp.h>
+#include <cmath>
+
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -11,6 +13,7 @@
 #include <vtkImageData.h>
 #include <vtkPen.h>
 #include <vtkPlot.h>
+#include <vtkPlotArea.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkTable.h>
@@ -109,12 +112,39 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
           y->InsertNextValue(v[i]);
         }
       if (y->GetNumberOfTuples() == 0) continue;
+      const auto& rgb = kCellPalette[c % kCellPalette.size()];
+      // The replicas' range, under the curve, in the cell's colour.
+      if (c < runs[r].lower.size() && c < runs[r].upper.size()) {
+        const std::vector<double>&lo = runs[r].lower[c].*q.values, &hi = runs[r].upper[c].*q.values;
+        auto bt = vtkSmartPointer<vtkDoubleArray>::New(), bl = vtkSmartPointer<vtkDoubleArray>::New(),
+             bh = vtkSmartPointer<vtkDoubleArray>::New();
+        bt->SetName("t");
+        bl->SetName("lower");
+        bh->SetName("upper");
+        for (std::size_t i = 0; i < lo.size() && i < hi.size() && i < runs[r].t.size(); ++i)
+          if (!(q.zero_is_none && v[i] == 0)) {
+            bt->InsertNextValue(runs[r].t[i]);
+            bl->InsertNextValue(lo[i]);
+            bh->InsertNextValue(hi[i]);
+          }
+        auto band = vtkSmartPointer<vtkTable>::New();
+        band->AddColumn(bt);
+        band->AddColumn(bl);
+        band->AddColumn(bh);
+        auto* area = vtkPlotArea::SafeDownCast(chart->AddPlot(vtkChart::AREA));
+        area->SetInputData(band);
+        area->SetInputArray(0, "t");
+        area->SetInputArray(1, "lower");
+        area->SetInputArray(2, "upper");
+        auto byte = [](double x) { return static_cast<unsigned char>(std::lround(255 * x)); };
+        area->SetColor(byte(rgb[0]), byte(rgb[1]), byte(rgb[2]), 64);  // a quarter opaque
+        area->SetLegendVisibility(false);
+      }
       auto table = vtkSmartPointer<vtkTable>::New();
       table->AddColumn(t);
       table->AddColumn(y);
       vtkPlot* plot = chart->AddPlot(vtkChart::LINE);
       plot->SetInputData(table, 0, 1);
-      const auto& rgb = kCellPalette[c % kCellPalette.size()];
       plot->SetColor(rgb[0], rgb[1], rgb[2]);
       plot->SetWidth(2.5);
       plot->GetPen()->SetLineType(kRunStyles[r % std::size(kRunStyles)]);
@@ -203,6 +233,14 @@ std::vector<std::string> writeRunPlots(const std::vector<fs::path>& runs, const 
     for (const fs::path& run : runs) files += " " + (run / "diagnostics.h5").string();
     throw std::runtime_error("nothing to plot: no run has cells (no /cells in" + files + ")");
   }
+  for (std::string& note : writeDiagnosticsPlots(std::move(data), out_dir)) notes.push_back(note);
+  return notes;
+}
+
+std::vector<std::string> writeDiagnosticsPlots(std::vector<RunDiagnostics> data,
+                                               const fs::path& out_dir) {
+  std::vector<std::string> notes;
+  if (data.empty()) throw std::runtime_error("nothing to plot: no run");
   const fs::path dir = out_dir / "plots";
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -26,6 +26,9 @@ struct RunDiagnostics {
     std::string role;                   // single, leading, middle or trailing (cellRoles)
   };
   std::vector<Cell> cells;  // empty: the run has no cells
+  // For the mean of replicas (app/ensemble.hpp): the smallest and largest replica's values per
+  // row, drawn as a band around each curve; empty for one run.
+  std::vector<Cell> lower, upper;
 };
 
 // Read RUN/diagnostics.h5. Throws std::runtime_error naming the file and the dataset when the
@@ -43,5 +46,10 @@ const std::vector<std::string>& plotFileNames();
 std::vector<std::string> writeRunPlots(const std::vector<std::filesystem::path>& runs,
                                        const std::filesystem::path& out_dir,
                                        const std::vector<std::string>& names = {});
+
+// The same plots of diagnostics already read (each labelled by its name), with a band where a
+// run has lower and upper values. Throws as writeRunPlots does.
+std::vector<std::string> writeDiagnosticsPlots(std::vector<RunDiagnostics> runs,
+                                               const std::filesystem::path& out_dir);
 
 }  // namespace rbcflow::render

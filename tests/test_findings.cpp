@@ -164,3 +164,24 @@ TEST(Findings, IncompleteRunsDecideNothing) {
     EXPECT_EQ(f.verdict, Finding::Verdict::NotRun) << f.id << ": " << f.numbers;
   EXPECT_TRUE(checkFindings("", runs).empty());
 }
+
+// With replicas, §3.3 c (gap 4.5 ± 0.25 µm at 0.4 ms) on the mean of two replicas at 4.6 µm
+// stands when both replicas pass (4.55, 4.65) and is "within spread" when one of them does not
+// (4.4 and 4.8: the mean passes, replica 1 fails); a verdict the replicas share (4.9, 5.0) stays.
+TEST(Findings, WithReplicasAVerdictStandsOnlyWhenEveryReplicaSetGivesIt) {
+  auto check = [](double mean, double r0, double r1) {
+    return find(checkFindingsWithReplicas("3.3", spacingRuns(mean), {spacingRuns(r0), spacingRuns(r1)}),
+                "§3.3 c");
+  };
+  const Finding both = check(4.6, 4.55, 4.65);
+  EXPECT_EQ(both.verdict, Finding::Verdict::Pass) << both.numbers;
+  EXPECT_NE(both.numbers.find("mean of 2 replicas"), std::string::npos) << both.numbers;
+  const Finding split = check(4.6, 4.4, 4.8);
+  EXPECT_EQ(split.verdict, Finding::Verdict::WithinSpread) << split.numbers;
+  EXPECT_NE(split.numbers.find("replica sets that disagree: 1 (fail"), std::string::npos) << split.numbers;
+  EXPECT_EQ(check(4.95, 4.9, 5.0).verdict, Finding::Verdict::Fail);
+  // Without replica sets: the plain check.
+  EXPECT_EQ(find(checkFindingsWithReplicas("3.3", spacingRuns(4.6), {}), "§3.3 c").numbers,
+            find(checkFindings("3.3", spacingRuns(4.6)), "§3.3 c").numbers);
+  EXPECT_STREQ(verdictName(Finding::Verdict::WithinSpread), "within spread");
+}

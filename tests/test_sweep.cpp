@@ -353,7 +353,7 @@ TEST(Replicas, RunWritesEachReplicaAndTheirEnsemble) {
 TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   const fs::path dir = scratch("study_replicas");
   const fs::path study = dir / "s.toml";
-  std::ofstream(study) << "scene = \"" << kScene << "\"\nreplicas = 2\n"
+  std::ofstream(study) << "scene = \"" << kScene << "\"\nreplicas = 2\nfindings = \"3.3\"\n"
                        << "[[variation]]\nname = \"near\"\nset = [\"cells[1].center=[6e-6, 4.8e-6]\"]\n"
                        << "[[variation]]\nname = \"far\"\nset = [\"cells[1].center=[8e-6, 4.8e-6]\"]\n";
   const std::string cmd = kBin + " sweep " + study.string() + kCoarse + " --set time.end=1e-5 --out " +
@@ -374,6 +374,16 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   ASSERT_EQ(sh(cmd), 0);
   for (const json& v : readJson(dir / "out" / "sweep.json")["variations"])
     EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
+  // The report: each variation once (the mean of its replicas, plotted with their band), every
+  // replica in the runs table, and the rule that replicas decide by.
+  ASSERT_EQ(sh(kBin + " report " + (dir / "out").string() + " --out " + (dir / "page" / "r.html").string() +
+               " 2>" + (dir / "report.log").string()), 0) << "see " << dir / "report.log";
+  std::ifstream f(dir / "page" / "r.html");
+  const std::string html((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  for (const char* text : {"<td>near replica 0</td>", "<td>near replica 1</td>", "<td>far replica 1</td>",
+                           "Each variation is the mean of 2 or more replicas", "Frames of <b>near (replica 0)"})
+    EXPECT_NE(html.find(text), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir / "page" / "r_files" / "s" / "plots" / "di.png"));
 }
 
 // rbcflow bench --sensitivity on a coarse, short capillary: one row per case (each knob value
