@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -17,11 +18,33 @@ namespace rbcflow::app {
 
 namespace fs = std::filesystem;
 
+namespace {
+std::string frameName(std::size_t k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06zu.png", k);
+  return name;
+}
+}  // namespace
+
 fs::path encodeMovie(const fs::path& dir, int fps) {
   const fs::path frames = dir / "frames";
   if (!fs::exists(frames / "frame_000000.png"))
     throw std::runtime_error(frames.string() + ": no frames (frame_000000.png missing); render "
                              "them with rbcflow run --frames or rbcflow render " + dir.string());
+  // ffmpeg reads frame_%06d.png up to the first missing number and ends the movie there without
+  // a word: a gap (a frame deleted or never rendered) is an error that names it.
+  std::size_t contiguous = 0, numbered = 0;
+  std::error_code ec;
+  while (fs::exists(frames / frameName(contiguous), ec)) ++contiguous;
+  for (const auto& e : fs::directory_iterator(frames, ec)) {
+    const std::string n = e.path().filename().string();
+    numbered += n.size() == 16 && n.rfind("frame_", 0) == 0 && n.substr(12) == ".png";
+  }
+  if (numbered > contiguous)
+    throw std::runtime_error((frames / frameName(contiguous)).string() + ": missing, and " +
+                             std::to_string(numbered - contiguous) + " frame(s) after it would be "
+                             "left out of the movie; render every frame again with rbcflow "
+                             "render " + dir.string());
   const fs::path movie = dir / "movie.mp4";
   const std::string part = movie.string() + ".part";
   // H.264 in yuv420p (what every player takes) needs even frame sizes: pad by one pixel if odd.

@@ -75,3 +75,15 @@ TEST(Movie, AFolderWithoutFramesIsNamed) {
       << text(dir / "log");
   EXPECT_EQ(run("movie /nonexistent/run", dir / "log2"), 2);
 }
+
+// A gap in the frame numbers (ffmpeg would end the movie there without a word) is an error that
+// names the missing frame and how many would be lost; nothing is written.
+TEST(Movie, AGapInTheFramesIsNamedNotSkipped) {
+  const fs::path dir = folderWithFrames("gap", 6);
+  fs::remove(dir / "frames" / "frame_000003.png");
+  EXPECT_EQ(run("movie " + dir.string(), dir / "log"), 1);
+  EXPECT_NE(text(dir / "log").find((dir / "frames" / "frame_000003.png").string() +
+                                   ": missing, and 2 frame(s) after it"),
+            std::string::npos) << text(dir / "log");
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+}
