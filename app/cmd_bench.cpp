@@ -119,6 +119,21 @@ std::string assetScene(const char* name) {
 // steps, once with the scene's step control and once with the paper's fixed 1e-9 s, projected
 // to the wall time per 0.01 ms and for the paper's 0.4 ms run. From rest the neighbour lists are
 // rebuilt less often than in the developed flow, so the projection is a little optimistic.
+// A timing's per-stage fields: "stages" (seconds), "stage_ns_per_particle_step" (nanoseconds
+// per fluid particle-step, the unit of the speed targets) and "pairs_per_particle" (neighbour
+// list entries, skin included and each pair listed from both sides, per fluid particle).
+void addStageFields(nlohmann::json& j, const Simulation& sim, int steps) {
+  const double nf = static_cast<double>(sim.particles().n_fluid);
+  nlohmann::json stages = nlohmann::json::object(), ns = nlohmann::json::object();
+  for (const StageTime& st : sim.stageTimes()) {
+    stages[st.name] = st.seconds;
+    ns[st.name] = 1e9 * st.seconds / (nf * steps);
+  }
+  j["stages"] = stages;
+  j["stage_ns_per_particle_step"] = ns;
+  j["pairs_per_particle"] = double(sim.neighbors().pairs()) / nf;
+}
+
 std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
   std::vector<nlohmann::json> out;
   for (const char* control : {"default", "fixed_1e-9"}) {
@@ -133,8 +148,6 @@ std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
       if (!sim.step()) throw std::runtime_error("capillary bench: " + sim.failure()->message());
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double per_10us = wall / sim.time() * 1e-5;
-    nlohmann::json stages = nlohmann::json::object();
-    for (const StageTime& st : sim.stageTimes()) stages[st.name] = st.seconds;
     out.push_back({{"case", "capillary-two-cells"},
                    {"threads", threads},
                    {"dt_control", control},
@@ -144,8 +157,8 @@ std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
                    {"dt_limit", dtLimitName(sim.nextDtLimit())},
                    {"wall_s", wall},
                    {"wall_s_per_10us", per_10us},
-                   {"projected_s_400us", 40 * per_10us},
-                   {"stages", stages}});
+                   {"projected_s_400us", 40 * per_10us}});
+    addStageFields(out.back(), sim, steps);
   }
   return out;
 }
@@ -284,8 +297,6 @@ int benchCommand(const BenchOptions& o) {
     const double nf = static_cast<double>(sim.particles().n_fluid);
     const double rate = nf * o.steps / wall;
 
-    nlohmann::json stages = nlohmann::json::object();
-    for (const StageTime& st : sim.stageTimes()) stages[st.name] = st.seconds;
     nlohmann::json j = {{"case", "poiseuille-12800"},
                         {"threads", threads},
                         {"fluid_particles", sim.particles().n_fluid},
@@ -296,8 +307,9 @@ int benchCommand(const BenchOptions& o) {
                         {"ns_per_particle_step", 1e9 / rate},
                         {"neighbor_builds", sim.neighbors().builds() - builds0},
                         {"simulated_s", sim.time()},
-                        {"peak_rss_mib", peakMiB()},
-                        {"stages", stages}};
+                        {"peak_rss_mib", peakMiB()}};
+    addStageFields(j, sim, o.steps);
+    const double pairs_per_particle = j["pairs_per_particle"];
     if (o.json) {
       std::printf("%s\n", j.dump().c_str());
     } else {
@@ -306,7 +318,9 @@ int benchCommand(const BenchOptions& o) {
                   threads, sim.particles().n_fluid, o.steps, wall, rate / 1e6, 1e9 / rate,
                   sim.neighbors().builds() - builds0);
       for (const StageTime& st : sim.stageTimes())
-        std::printf("  %-14s %8.4f s  %5.1f %%\n", st.name, st.seconds, 100 * st.seconds / wall);
+        std::printf("  %-14s %8.4f s  %5.1f %%  %6.1f ns/particle-step\n", st.name, st.seconds,
+                    100 * st.seconds / wall, 1e9 * st.seconds / (nf * o.steps));
+      std::printf("  %.1f listed pairs per fluid particle\n", pairs_per_particle);
     }
     std::fflush(stdout);
 

@@ -440,6 +440,33 @@ TEST(Cli, BenchConvergencePrintsOneRowPerSpacingWithDifferencesToTheFinest) {
   EXPECT_EQ(rows[0]["leaks"], 0);
 }
 
+// The timing's JSON: every stage's seconds and nanoseconds per fluid particle-step, and the
+// listed pairs per particle. The stages are timed inside the step, so their sum is at most the
+// step's total; the list holds the neighbours within 2h + skin = 2.7 dx of the lattice:
+// pi 2.7^2 = 22.9 lattice points around each, about 20 inside the circle, 18 to 26 allowed.
+TEST(Cli, BenchJsonGivesEachStagesCostPerParticleStepAndThePairsPerParticle) {
+  const std::string cmd = kBin + " bench --steps 10 --threads 1 --output-every 0 --no-capillary --json";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char line[8192];
+  ASSERT_NE(fgets(line, sizeof line, p), nullptr);
+  const nlohmann::json j = nlohmann::json::parse(line);
+  while (fgets(line, sizeof line, p)) {
+  }
+  EXPECT_EQ(pclose(p), 0);
+  ASSERT_EQ(j["case"], "poiseuille-12800");
+  ASSERT_EQ(j["stage_ns_per_particle_step"].size(), j["stages"].size());
+  double sum = 0;
+  for (const auto& [name, ns] : j["stage_ns_per_particle_step"].items()) {
+    EXPECT_GE(ns.get<double>(), 0.0) << name;
+    EXPECT_DOUBLE_EQ(ns.get<double>(), 1e9 * j["stages"][name].get<double>() / (12800.0 * 10)) << name;
+    sum += ns.get<double>();
+  }
+  EXPECT_LE(sum, j["ns_per_particle_step"].get<double>());
+  EXPECT_GT(j["pairs_per_particle"].get<double>(), 18.0);
+  EXPECT_LT(j["pairs_per_particle"].get<double>(), 26.0);
+}
+
 // A spacing that does not divide the channel is named with the scene check's reason, exit 2.
 TEST(Cli, BenchConvergenceRefusesASpacingThatDoesNotFitTheChannel) {
   const fs::path log = scratch("bench_bad_dx") / "log";
