@@ -1,9 +1,21 @@
-# Section 3.1 orderings (docs/results/sensitivity/README.md; paths of the 2026-12-18 runs) at every output time from 0.1 ms: margins of the replica means against
-# the replica spreads (two-cell replicas: the sensitivity's reference + replica_1..3; one cell:
-# the 4 replicas of the one-cell scene).
-import h5py, numpy as np, sys
-two=[f'/work/sens_paper/{c}/diagnostics.h5' for c in ['reference','replica_1','replica_2','replica_3']]
-one=[f'/work/tv/out/one_cell/one_cell/replica_{r}/diagnostics.h5' for r in range(4)]
+#!/usr/bin/env python3
+"""The paper's section 3.1 orderings at every output time from 0.1 ms, replica means against
+replica spreads (docs/results/sensitivity/README.md).
+
+  section31_margins.py --two TWO_CELL_REPLICA_DIR... --one ONE_CELL_REPLICA_DIR...
+
+e.g. --two out/sensitivity/capillary_two_cells/{reference,replica_1,replica_2,replica_3}
+     --one out/one_cell/replica_{0,1,2,3}
+"""
+import argparse
+import h5py, numpy as np
+
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("--two", nargs="+", required=True, help="run folders of two-cell replicas")
+ap.add_argument("--one", nargs="+", required=True, help="run folders of one-cell replicas")
+args = ap.parse_args()
+two = [d + "/diagnostics.h5" for d in args.two]
+one = [d + "/diagnostics.h5" for d in args.one]
 def load(files, cell, q):
     out=[]
     for f in files:
@@ -18,7 +30,7 @@ for q, order in [('di',['leading','single','trailing']),('velocity_x',['single',
     m1=(mean(a)-mean(b))[m]; m2=(mean(b)-mean(c))[m]
     s1=np.maximum(spr(a),spr(b))[m]; s2=np.maximum(spr(b),spr(c))[m]
     # per-replica-set orderings
-    sets_ok=[bool(np.all((a[r]-b[r])[m]>0) and np.all((b[r]-c[r])[m]>0)) for r in range(4)]
+    sets_ok=[bool(np.all((a[r]-b[r])[m]>0) and np.all((b[r]-c[r])[m]>0)) for r in range(min(len(two), len(one)))]
     print(q, ' > '.join(order))
     print('  mean margins min: %s-%s %.4g (at %.2f ms), %s-%s %.4g (at %.2f ms)'%(order[0],order[1],m1.min(),t[m][m1.argmin()],order[1],order[2],m2.min(),t[m][m2.argmin()]))
     print('  rows where a margin <= the larger spread of its pair: %d and %d of %d'%((m1<=s1).sum(),(m2<=s2).sum(),m.sum()))
