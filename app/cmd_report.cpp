@@ -185,7 +185,7 @@ std::vector<StudySection> readSweep(const fs::path& dir) {
       }
       if (m.status == "complete" && diags.size() == idx.size()) {
         try {
-          m.diag = ensembleMean(summariseReplicas(diags),
+          m.diag = ensembleMean(summariseReplicas(diags, m.spec ? periodOf(*m.spec) : 0.0),
                                 name + " (mean of " + std::to_string(idx.size()) + ")");
         } catch (const std::exception& e) {
           sec.notes.push_back(name + ": " + e.what());
@@ -316,10 +316,10 @@ int reportCommand(const ReportOptions& o) {
                 "the model's run-to-run spread (README, \"What the numbers are worth\") is not "
                 "decisive.</p>\n";
       else
-        body << "<p class=\"small\">Each variation is the mean of " << s.replica_sets.size()
-             << " or more replicas (runs that differ only by the 1e-6 dx jitter of the initial "
-                "lattice); a verdict stands only when every replica set gives it, else it is "
-                "\"within spread\".</p>\n";
+        body << "<p class=\"small\">A variation with replicas (runs that differ only by the 1e-6 "
+                "dx jitter of the initial lattice) is the mean of them; a verdict stands only "
+                "when each of the " << s.replica_sets.size() << " replica sets (replica r of "
+                "every such variation) gives it, else it is \"within spread\".</p>\n";
     }
 
     // The figures: every complete run with cells, overlaid.

@@ -7,12 +7,24 @@
 #include <stdexcept>
 
 #include "solver/file_io.hpp"
+#include "solver/scene_parse.hpp"
 #include "solver/h5_text.hpp"
 
 namespace rbcflow::app {
 
 namespace fs = std::filesystem;
 using render::RunDiagnostics;
+
+double replicaPeriod(const fs::path& run_dir) {
+  const ParseResult p = parseSceneFile((run_dir / "scene.resolved.toml").string());
+  if (!p.spec) throw std::runtime_error((run_dir / "scene.resolved.toml").string() +
+                                        ": cannot read the replica's scene");
+  return periodOf(*p.spec);
+}
+
+double periodOf(const SceneSpec& s) {
+  return s.left.type == SideType::Periodic ? s.length * 1e6 : 0.0;  // [um], as centroid_x
+}
 
 double seriesAt(const std::vector<double>& ts, const std::vector<double>& v, double t) {
   const std::size_t n = std::min(ts.size(), v.size());
@@ -28,7 +40,8 @@ double seriesAt(const std::vector<double>& ts, const std::vector<double>& v, dou
 fs::path replicaDir(const fs::path& out, int r) { return out / ("replica_" + std::to_string(r)); }
 
 std::string replicaOverride(int base_seed, int r) {
-  return "domain.lattice_seed=" + std::to_string(base_seed + r);
+  // In 64 bits: past the key's range (2^31 - 1) the scene check refuses it by name.
+  return "domain.lattice_seed=" + std::to_string(std::int64_t{base_seed} + r);
 }
 
 namespace {
@@ -48,12 +61,24 @@ constexpr Quantity kQuantities[] = {
     {"next_distance", &RunDiagnostics::Cell::next_distance, &Ensemble::Cell::next_distance, "m", 1e-6},
     {"dp", &RunDiagnostics::Cell::dp, &Ensemble::Cell::dp, "Pa", 1},
     {"centroid_x", &RunDiagnostics::Cell::centroid_x, &Ensemble::Cell::centroid_x, "m", 1e-6},
+    {"inclination", &RunDiagnostics::Cell::inclination, &Ensemble::Cell::inclination, "deg", 1},
 };
 
 }  // namespace
 
-Ensemble summariseReplicas(const std::vector<RunDiagnostics>& runs) {
+Ensemble summariseReplicas(std::vector<RunDiagnostics> runs, double period) {
   if (runs.empty()) throw std::runtime_error("an ensemble needs at least one replica");
+  // Centres are stored wrapped into a periodic domain: a replica whose cell has crossed the
+  // edge where replica 0's has not is moved by a period, so that the mean and the range are of
+  // one position, not of two ends of the box.
+  if (period > 0)
+    for (std::size_t r = 1; r < runs.size(); ++r)
+      for (std::size_t c = 0; c < runs[r].cells.size() && c < runs[0].cells.size(); ++c) {
+        std::vector<double>& x = runs[r].cells[c].centroid_x;
+        const std::vector<double>& x0 = runs[0].cells[c].centroid_x;
+        for (std::size_t k = 0; k < x.size() && k < x0.size(); ++k)
+          x[k] += period * std::round((x0[k] - x[k]) / period);
+      }
   Ensemble e;
   const RunDiagnostics& first = runs.front();
   // The rows every replica has: replicas share the scene, so their output times agree; a
@@ -195,7 +220,7 @@ void writeEnsembleH5(const fs::path& file, const Ensemble& e) {
 Ensemble writeEnsembleOf(const fs::path& dir, const std::vector<fs::path>& replica_dirs) {
   std::vector<RunDiagnostics> runs;
   for (const fs::path& r : replica_dirs) runs.push_back(render::readRunDiagnostics(r));
-  Ensemble e = summariseReplicas(runs);
+  Ensemble e = summariseReplicas(std::move(runs), replicaPeriod(replica_dirs.front()));
   writeEnsembleH5(dir / "ensemble.h5", e);
   return e;
 }

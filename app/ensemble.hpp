@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "render/plots.hpp"
+#include "solver/scene_spec.hpp"
 
 namespace rbcflow::app {
 
@@ -32,15 +33,22 @@ struct Ensemble {
   };
   struct Cell {
     std::string role;
-    Stat di, velocity_x, next_distance, dp, centroid_x;  // the units of RunDiagnostics
+    Stat di, velocity_x, next_distance, dp, centroid_x, inclination;  // RunDiagnostics' units
   };
   std::vector<Cell> cells;
   std::size_t replicas() const { return members.size(); }
 };
 
-// The summary of `runs` (at least one; all with the same cells and output times). Throws
-// std::runtime_error naming the replica that does not fit.
-Ensemble summariseReplicas(const std::vector<render::RunDiagnostics>& runs);
+// The summary of `runs` (at least one; all with the same cells and output times). `period` is
+// the length of a periodic domain in x [um] (0: none): each replica's cell centres are first
+// taken to the image nearest replica 0's. Throws std::runtime_error naming the replica that does
+// not fit.
+Ensemble summariseReplicas(std::vector<render::RunDiagnostics> runs, double period = 0);
+
+// The x period of a scene [um, the unit of centroid_x], 0 when x is not periodic; and that of the
+// scene in a run folder's scene.resolved.toml (throws when it does not read).
+double periodOf(const SceneSpec& s);
+double replicaPeriod(const std::filesystem::path& run_dir);
 
 // The ensemble mean as one run's diagnostics (name "<name> (mean of K)"), and its spread
 // (max - min per row) in the same shape: what the report draws and what decides a finding.

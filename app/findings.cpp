@@ -830,7 +830,7 @@ std::vector<Finding> checkFindingsWithReplicas(const std::string& section,
         if (g.id == f.id && g.verdict != f.verdict)
           disagree += (disagree.empty() ? "" : ", ") + std::to_string(r) + " (" +
                       verdictName(g.verdict) + ": " + g.numbers + ")";
-    f.numbers = "mean of " + k + " replicas: " + f.numbers;
+    f.numbers = "means of the replicas (" + k + " replica sets): " + f.numbers;
     if (disagree.empty()) continue;
     f.verdict = Verdict::WithinSpread;
     f.numbers += "; replica sets that disagree: " + disagree;

@@ -236,6 +236,12 @@ int main(int argc, char** argv) {
     if (*c_bench && *bench_sens) {
       if (bench_dx->count() > 1)
         throw CLI::ValidationError("--sensitivity takes one --dx: the reference's spacing");
+      if (c_bench->get_option("--threads")->count() > 1)
+        throw CLI::ValidationError("--sensitivity takes one --threads: the threads of each run");
+      for (const char* timing : {"--steps", "--output-every", "--no-capillary"})
+        if (c_bench->get_option(timing)->count())
+          throw CLI::ValidationError(std::string(timing) + " times the bench; --sensitivity "
+                                     "runs each case to its end time (--end)");
       if (bench_dx->count()) sens.dx = bench.dx.front();
       if (bench_end->count()) sens.end = bench.end;
       if (c_bench->get_option("--threads")->count()) sens.threads = bench.threads.front();

@@ -38,7 +38,8 @@ fs::path encodeMovie(const fs::path& dir, int fps) {
   while (fs::exists(frames / frameName(contiguous), ec)) ++contiguous;
   for (const auto& e : fs::directory_iterator(frames, ec)) {
     const std::string n = e.path().filename().string();
-    numbered += n.size() == 16 && n.rfind("frame_", 0) == 0 && n.substr(12) == ".png";
+    numbered += n.size() == 16 && n.rfind("frame_", 0) == 0 && n.substr(12) == ".png" &&
+                n.find_first_not_of("0123456789", 6) == 12;
   }
   if (numbered > contiguous)
     throw std::runtime_error((frames / frameName(contiguous)).string() + ": missing, and " +

@@ -67,8 +67,10 @@ std::vector<Case> casesFor(const SceneSpec& s, double dx) {
   knob("sph.sound_speed_factor", "sound_speed_factor", s.sound_speed_factor, {20, 40, 80});
   knob("time.cfl", "cfl", s.cfl, {1, 0.5});
   const double fine = finerSpacing(s);
+  // No spacing case when none divides the domain (it would be the reference again).
   const std::string um = formatf("%.4g", fine * 1e6);
-  cases.push_back({"dx_" + um + "um", "--dx " + um + " um (cells rescaled)", {}, fine, false});
+  if (fine < s.dx)
+    cases.push_back({"dx_" + um + "um", "--dx " + um + " um (cells rescaled)", {}, fine, false});
   knob("sph.h_factor", "h_factor", s.h_factor, {1.2, 1.5});
   for (int r = 1; r <= 3; ++r) {
     const std::string text = replicaOverride(s.lattice_seed, r);

@@ -139,8 +139,8 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
       const fs::path dir = o.studies.size() == 1 ? plan.out / v.name : plan.out / stem / v.name;
       std::vector<std::string> overrides = v.overrides;
       overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
-      // One job per replica: replica r is the scene with lattice seed (its own) + r, in
-      // DIR/<variation>/replica_<r>; a variation of one run is its folder.
+      // One job per replica: replica r is the scene with lattice seed (its own, after the
+      // overrides) + r, in DIR/<variation>/replica_<r>; a variation of one run is its folder.
       int base_seed = 0;
       for (int rep = 0; rep < v.replicas; ++rep) {
         SweepJob j;
@@ -148,7 +148,7 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
         j.variation = v.name;
         j.scene = v.scene;
         j.overrides = overrides;
-        if (v.replicas > 1) j.overrides.push_back(replicaOverride(base_seed, rep));
+        if (rep > 0) j.overrides.push_back(replicaOverride(base_seed, rep));
         j.dx = o.dx;
         j.replica = v.replicas > 1 ? rep : -1;
         j.dir = v.replicas > 1 ? replicaDir(dir, rep) : dir;

@@ -121,7 +121,7 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
         bt->SetName("t");
         bl->SetName("lower");
         bh->SetName("upper");
-        for (std::size_t i = 0; i < lo.size() && i < hi.size() && i < runs[r].t.size(); ++i)
+        for (std::size_t i = 0; i < lo.size() && i < hi.size() && i < v.size() && i < runs[r].t.size(); ++i)
           if (!(q.zero_is_none && v[i] == 0)) {
             bt->InsertNextValue(runs[r].t[i]);
             bl->InsertNextValue(lo[i]);

@@ -108,3 +108,19 @@ TEST(Ensemble, FileHoldsEveryStatisticInSiUnits) {
   a.read(a.getStrType(), members);
   EXPECT_EQ(members, "replica_0,replica_1");
 }
+
+// Centres are wrapped into a periodic domain: a replica whose cell has crossed the edge (0.5 um
+// past 50 um, stored as 0.5) is taken to the image next to replica 0's (49.9 um), so that the mean
+// is 50.2 um and the range 0.6 um, not 25.2 and 49.4. Without a period the values are as stored.
+TEST(Ensemble, CentresAcrossAPeriodicEdgeAreAveragedAsOnePosition) {
+  render::RunDiagnostics a = run("replica_0", 0), b = run("replica_1", 0);
+  a.cells[0].centroid_x = {49.9, 49.9, 49.9};
+  b.cells[0].centroid_x = {49.8, 50.0 - 50.0, 0.5};
+  const Ensemble e = summariseReplicas({a, b}, 50.0);
+  EXPECT_DOUBLE_EQ(e.cells[0].centroid_x.mean[2], 50.2);
+  EXPECT_NEAR(e.cells[0].centroid_x.max[2] - e.cells[0].centroid_x.min[2], 0.6, 1e-12);
+  EXPECT_DOUBLE_EQ(e.cells[0].centroid_x.mean[1], 49.95);
+  EXPECT_DOUBLE_EQ(summariseReplicas({a, b}).cells[0].centroid_x.mean[2], 25.2);
+  // The inclination is summarised too (the shear findings read it).
+  EXPECT_EQ(e.cells[0].inclination.mean.size(), 3u);
+}

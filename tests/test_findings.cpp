@@ -175,7 +175,7 @@ TEST(Findings, WithReplicasAVerdictStandsOnlyWhenEveryReplicaSetGivesIt) {
   };
   const Finding both = check(4.6, 4.55, 4.65);
   EXPECT_EQ(both.verdict, Finding::Verdict::Pass) << both.numbers;
-  EXPECT_NE(both.numbers.find("mean of 2 replicas"), std::string::npos) << both.numbers;
+  EXPECT_NE(both.numbers.find("means of the replicas (2 replica sets)"), std::string::npos) << both.numbers;
   const Finding split = check(4.6, 4.4, 4.8);
   EXPECT_EQ(split.verdict, Finding::Verdict::WithinSpread) << split.numbers;
   EXPECT_NE(split.numbers.find("replica sets that disagree: 1 (fail"), std::string::npos) << split.numbers;

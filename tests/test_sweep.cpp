@@ -18,6 +18,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -345,7 +346,8 @@ TEST(Replicas, RunWritesEachReplicaAndTheirEnsemble) {
   std::vector<double> hi(mx.getSpace().getSimpleExtentNpoints());
   mx.read(hi.data(), H5::PredType::NATIVE_DOUBLE);
   EXPECT_EQ(hi.size(), u0.size());
-  EXPECT_GE(hi.back(), std::max(u0.back(), u1.back()));
+  // The file's m/s went through RunDiagnostics' mm/s and back: 1e-12 of slack for that rounding.
+  EXPECT_GE(hi.back(), std::max(u0.back(), u1.back()) * (1 - 1e-12));
 }
 
 // replicas = 2 in a study: each variation is two jobs in DIR/<variation>/replica_<r>, recorded
@@ -355,7 +357,8 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   const fs::path study = dir / "s.toml";
   std::ofstream(study) << "scene = \"" << kScene << "\"\nreplicas = 2\nfindings = \"3.3\"\n"
                        << "[[variation]]\nname = \"near\"\nset = [\"cells[1].center=[6e-6, 4.8e-6]\"]\n"
-                       << "[[variation]]\nname = \"far\"\nset = [\"cells[1].center=[8e-6, 4.8e-6]\"]\n";
+                       << "[[variation]]\nname = \"far\"\nset = [\"cells[1].center=[8e-6, 4.8e-6]\", "
+                          "\"domain.lattice_seed=10\"]\n";
   const std::string cmd = kBin + " sweep " + study.string() + kCoarse + " --set time.end=1e-5 --out " +
                           (dir / "out").string() + " 2>>" + (dir / "log").string();
   ASSERT_EQ(sh(cmd), 0) << "see " << dir / "log";
@@ -369,6 +372,14 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
                             std::to_string(v["replica"].get<int>()));
   }
   EXPECT_EQ(jobs, (std::set<std::pair<std::string, int>>{{"near", 0}, {"near", 1}, {"far", 0}, {"far", 1}}));
+  // A variation's own seed is where its replicas' seeds start: far's are 10 and 11, near's 0, 1.
+  for (const auto& [variation, r, seed] : std::vector<std::tuple<std::string, int, int>>{
+           {"near", 0, 0}, {"near", 1, 1}, {"far", 0, 10}, {"far", 1, 11}}) {
+    std::ifstream scene(dir / "out" / variation / ("replica_" + std::to_string(r)) / "scene.resolved.toml");
+    const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("lattice_seed = " + std::to_string(seed) + " "), std::string::npos)
+        << variation << " replica " << r;
+  }
   EXPECT_TRUE(fs::exists(dir / "out" / "near" / "ensemble.h5"));
   EXPECT_TRUE(fs::exists(dir / "out" / "far" / "ensemble.h5"));
   ASSERT_EQ(sh(cmd), 0);
@@ -381,7 +392,7 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   std::ifstream f(dir / "page" / "r.html");
   const std::string html((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   for (const char* text : {"<td>near replica 0</td>", "<td>near replica 1</td>", "<td>far replica 1</td>",
-                           "Each variation is the mean of 2 or more replicas", "Frames of <b>near (replica 0)"})
+                           "when each of the 2 replica sets", "Frames of <b>near (replica 0)"})
     EXPECT_NE(html.find(text), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "page" / "r_files" / "s" / "plots" / "di.png"));
 }
