@@ -814,9 +814,15 @@ int executeSweep(const SweepPlan& plan_in, const SweepOptions& o, SweepTransport
   // SIGINT, SIGTERM (mpirun, scancel) and SIGHUP stop every run between two steps, checkpointed.
   g_stop = false;
   for (int s : {SIGINT, SIGTERM, SIGHUP}) std::signal(s, onStopSignal);
-  if (!coordinator) return sweepWorker(*plan, o, *mpi);
+  if (!coordinator) {
+    const int code = sweepWorker(*plan, o, *mpi);
+    mpi->setExitCode(code);
+    return code;
+  }
   Coordinator c(*plan, o, mpi);
-  return c.run();
+  const int code = c.run();
+  if (mpi) mpi->setExitCode(code);
+  return code;
 }
 
 }  // namespace rbcflow::app

@@ -2,6 +2,7 @@
 // are, the body carries the job index and, for a result, its JSON record.
 #include "app/sweep_mpi.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -40,7 +41,28 @@ class MpiTransport final : public SweepTransport {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
-  ~MpiTransport() override { MPI_Finalize(); }
+  // Open MPI 4.1 can wait for ever in MPI_Finalize after a rank was killed (PMIx's fence waits
+  // on the dead process; open-mpi/ompi#9434 describes it): seen in 2 of 8 runs of the killed-
+  // rank test under load, after the sweep had completed and written sweep.json. Every file is
+  // closed by now, so a finalize that has not returned after kFinalizeSeconds ends the process
+  // with the sweep's exit code (mpirun --enable-recovery then exits with the others' status).
+  ~MpiTransport() override {
+    constexpr int kFinalizeSeconds = 20;
+    std::atomic<bool> done{false};
+    std::thread watchdog([&] {
+      for (int i = 0; i < kFinalizeSeconds * 10 && !done; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (done) return;
+      std::fprintf(stderr, "rbcflow sweep: rank %d: MPI_Finalize did not return in %d s (a lost "
+                   "rank); every file is closed, exiting\n", rank_, kFinalizeSeconds);
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(exit_code_);
+    });
+    MPI_Finalize();
+    done = true;
+    watchdog.join();
+  }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
 

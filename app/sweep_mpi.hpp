@@ -53,6 +53,13 @@ class SweepTransport {
   virtual void progress(int job, double fraction) = 0;
   virtual bool interruptRequested() = 0;  // rank 0 asked this rank to stop its run
   virtual void result(int job, const nlohmann::json& record) = 0;
+
+  // Every rank: the exit code this process ends with if MPI_Finalize does not return (see the
+  // transport's destructor).
+  void setExitCode(int code) { exit_code_ = code; }
+
+ protected:
+  int exit_code_ = 0;
 };
 
 }  // namespace rbcflow::app
