@@ -383,7 +383,8 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   EXPECT_TRUE(fs::exists(dir / "out" / "near" / "ensemble.h5"));
   EXPECT_TRUE(fs::exists(dir / "out" / "far" / "ensemble.h5"));
   ASSERT_EQ(sh(cmd), 0);
-  for (const json& v : readJson(dir / "out" / "sweep.json")["variations"])
+  const json rerun = readJson(dir / "out" / "sweep.json");  // kept: the loop reads into it
+  for (const json& v : rerun["variations"])
     EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
   // The report: each variation once (the mean of its replicas, plotted with their band), every
   // replica in the runs table, and the rule that replicas decide by.
@@ -435,7 +436,8 @@ TEST(Sensitivity, TablesEveryKnobAgainstTheReferenceAndTheReplicaSpread) {
   EXPECT_GT(spread["cells"][0]["velocity_x"][3].get<double>(), 0.0);
   EXPECT_NE(rows["replica_1"]["cells"][0]["velocity_x_diff"][3].get<double>(), 0.0);
   ASSERT_EQ(sh(cmd + " >/dev/null 2>" + (dir / "log2").string()), 0);
-  for (const json& v : readJson(dir / "s" / "sweep.json")["variations"])
+  const json rerun = readJson(dir / "s" / "sweep.json");  // kept: the loop reads into it
+  for (const json& v : rerun["variations"])
     EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
 }
 
