@@ -42,7 +42,8 @@ if(RBCFLOW_GUI)
   find_package(OpenGL REQUIRED COMPONENTS OpenGL)
 endif()
 
-add_compile_options(-Wall -Wextra)
+# A switch over an enum must name every value (the GUI script verbs rely on it).
+add_compile_options(-Wall -Wextra -Werror=switch)
 # sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.
 add_compile_options(-fno-math-errno)
 if(RBCFLOW_NATIVE)

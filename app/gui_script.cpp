@@ -4,31 +4,42 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <map>
 #include <sstream>
 
 namespace rbcflow::app {
 
-namespace {
-
-// Each verb and how many words follow it; -1: one or more.
-const std::map<std::string, int>& verbs() {
-  static const std::map<std::string, int> v = {
-      {"run", 0},        {"pause", 0},       {"step", 0},         {"reset", 0},
-      {"wait", 1},       {"wait_time", 1},   {"set", 1},          {"spacing", -1},
-      {"color_by", 1},   {"screenshot", 1},  {"record_start", 1}, {"record_stop", 0},
-      {"save_scene", 1}, {"diagnostics", 1}, {"quit", 0},
+const std::vector<ScriptVerbInfo>& scriptVerbs() {
+  static const std::vector<ScriptVerbInfo> v = {
+      {ScriptVerb::Run, "run", 0, false},
+      {ScriptVerb::Pause, "pause", 0, false},
+      {ScriptVerb::Step, "step", 0, false},
+      {ScriptVerb::Reset, "reset", 0, false},
+      {ScriptVerb::Wait, "wait", 1, true},
+      {ScriptVerb::WaitTime, "wait_time", 1, true},
+      {ScriptVerb::Set, "set", 1, false},
+      {ScriptVerb::Spacing, "spacing", -1, true},
+      {ScriptVerb::ColorBy, "color_by", 1, false},
+      {ScriptVerb::Screenshot, "screenshot", 1, false},
+      {ScriptVerb::RecordStart, "record_start", 1, false},
+      {ScriptVerb::RecordStop, "record_stop", 0, false},
+      {ScriptVerb::SaveScene, "save_scene", 1, false},
+      {ScriptVerb::Diagnostics, "diagnostics", 1, false},
+      {ScriptVerb::Quit, "quit", 0, false},
   };
   return v;
 }
 
-bool isNumeric(const std::string& verb) {
-  return verb == "wait" || verb == "wait_time" || verb == "spacing";
+namespace {
+
+const ScriptVerbInfo* findVerb(const std::string& name) {
+  for (const ScriptVerbInfo& v : scriptVerbs())
+    if (name == v.name) return &v;
+  return nullptr;
 }
 
 std::string verbList() {
   std::string out;
-  for (const auto& [name, n] : verbs()) out += (out.empty() ? "" : ", ") + name;
+  for (const ScriptVerbInfo& v : scriptVerbs()) out += (out.empty() ? "" : ", ") + std::string(v.name);
   return out;
 }
 
@@ -46,32 +57,33 @@ ScriptResult parseGuiScriptString(const std::string& text, const std::string& fi
     std::istringstream words(raw.substr(0, raw.find('#')));
     ScriptAction a;
     a.line = line;
-    if (!(words >> a.verb)) continue;
+    if (!(words >> a.name)) continue;
     for (std::string w; words >> w;) a.args.push_back(w);
-    const auto v = verbs().find(a.verb);
-    if (v == verbs().end()) {
-      bad("unknown action '" + a.verb + "'; expected one of " + verbList());
+    const ScriptVerbInfo* v = findVerb(a.name);
+    if (!v) {
+      bad("unknown action '" + a.name + "'; expected one of " + verbList());
       continue;
     }
-    const int n = v->second;
+    a.verb = v->verb;
+    const int n = v->words;
     if ((n >= 0 && int(a.args.size()) != n) || (n < 0 && a.args.empty())) {
-      bad(a.verb + " takes " + (n < 0 ? std::string("one or more") : std::to_string(n)) +
+      bad(a.name + " takes " + (n < 0 ? std::string("one or more") : std::to_string(n)) +
           " argument" + (n == 1 ? "" : "s") + ", got " + std::to_string(a.args.size()));
       continue;
     }
-    if (a.verb == "set" && a.args[0].find('=') == std::string::npos) {
+    if (a.verb == ScriptVerb::Set && a.args[0].find('=') == std::string::npos) {
       bad("set expects KEY=VALUE, got '" + a.args[0] + "'");
       continue;
     }
     // Numeric arguments: finite, and not negative (times and spacings).
     bool numbers_ok = true;
-    if (isNumeric(a.verb)) {
+    if (v->numeric) {
       for (const std::string& w : a.args) {
         char* end = nullptr;
         errno = 0;
         const double x = std::strtod(w.c_str(), &end);
         if (end == w.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(x) || x < 0) {
-          bad(a.verb + ": '" + w + "' is not a non-negative number");
+          bad(a.name + ": '" + w + "' is not a non-negative number");
           numbers_ok = false;
           break;
         }

@@ -22,8 +22,27 @@
 
 namespace rbcflow::app {
 
+// Every action of a script. The window dispatches on it with a switch that has no default, and
+// the build treats a missing case as an error (-Werror=switch), so a verb the parser accepts
+// cannot be ignored by the window.
+enum class ScriptVerb {
+  Run, Pause, Step, Reset, Wait, WaitTime, Set, Spacing, ColorBy, Screenshot, RecordStart,
+  RecordStop, SaveScene, Diagnostics, Quit
+};
+
+// The one table of verbs: the name a script writes, how many words follow it (-1: one or more),
+// and whether they are non-negative numbers.
+struct ScriptVerbInfo {
+  ScriptVerb verb;
+  const char* name;
+  int words;
+  bool numeric;
+};
+const std::vector<ScriptVerbInfo>& scriptVerbs();
+
 struct ScriptAction {
-  std::string verb;               // "set", "wait", ...
+  ScriptVerb verb = ScriptVerb::Run;
+  std::string name;               // the verb as written: "set", "wait", ...
   std::vector<std::string> args;  // the words after it (set: one "KEY=VALUE")
   std::vector<double> numbers;    // wait, wait_time, spacing: the arguments as numbers
   int line = 0;                   // 1-based line in the file

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A restarted run may continue only the files of its own scene: every key that shapes the
-// particles (the table's rebuild keys) must be as the folder's diagnostics.h5 recorded it. Other
+// particles (the table's fixed keys) must be as the folder's diagnostics.h5 recorded it. Other
 // keys (the end time, stiffnesses, output) may change on a restart.
 void checkSameScene(const fs::path& diag, const SceneSpec& spec) {
   if (!fs::exists(diag)) return;
@@ -39,18 +39,11 @@ void checkSameScene(const fs::path& diag, const SceneSpec& spec) {
   }
   const ParseResult old = parseSceneString(old_text, diag.string());
   if (!old.spec) throw std::runtime_error(diag.string() + ": its scene attribute does not parse");
-  for (const ParamInfo& p : sceneParams()) {
-    if (!p.needs_rebuild) continue;
-    const std::size_t n = std::max(paramElements(p, *old.spec), paramElements(p, spec));
-    for (std::size_t i = 0; i < n; ++i)
-      if (formatTomlValue(p.get(*old.spec, i)) != formatTomlValue(p.get(spec, i)) ||
-          paramElements(p, *old.spec) != paramElements(p, spec))
-        throw std::runtime_error(diag.string() + ": written by another scene (" + p.elementKey(i) +
-                                 " = " + formatTomlValue(p.get(*old.spec, i)) + " there, " +
-                                 formatTomlValue(p.get(spec, i)) +
-                                 " in the restart); continue into another folder with --out");
-  }
-}
+  const SceneDiff diff = sceneDiff(*old.spec, spec);
+  if (const SceneChange* c = diff.firstAtLeast(EditPolicy::Fixed))
+    throw std::runtime_error(diag.string() + ": written by another scene (" + c->key + " = " +
+                             c->from + " there, " + c->to +
+                             " in the restart); continue into another folder with --out");}
 
 DiagnosticsFile openDiagnostics(const fs::path& dir, const SceneSpec& spec,
                                 const std::string& scene,

@@ -52,26 +52,6 @@ bool holdsType(ParamType type, const ParamValue& v) {
   return false;
 }
 
-// The element keys whose values differ between `a` and `b`, and whether all of them are
-// live-editable (an array that changed size is not).
-struct Changes {
-  std::vector<std::string> keys;
-  bool all_live = true;
-};
-Changes changedKeys(const SceneSpec& a, const SceneSpec& b) {
-  Changes out;
-  for (const ParamInfo& p : sceneParams()) {
-    const std::size_t na = paramElements(p, a), nb = paramElements(p, b);
-    if (na != nb) out.all_live = false;
-    for (std::size_t e = 0; e < std::max(na, nb); ++e)
-      if (p.get(a, e) != p.get(b, e)) {
-        out.keys.push_back(p.elementKey(e));
-        out.all_live = out.all_live && p.live_editable;
-      }
-  }
-  return out;
-}
-
 std::string joined(const std::vector<std::string>& keys) {
   std::string out;
   for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
@@ -324,20 +304,33 @@ CommandResult SimWorker::edit(const Command& c) {
     out.ok = false;
     return out;
   }
-  const Changes changes = changedKeys(now, edited);
-  if (changes.keys.empty()) {
+  // What the edit needs, by the table's edit policy: in place, a new Simulation that continues
+  // from the current state (as a restart does), or a new one from t = 0. A failed simulation
+  // has no state worth continuing and always starts again.
+  const SceneDiff diff = sceneDiff(now, edited);
+  if (diff.empty()) {
     event_ = joined(element_keys) + " unchanged";
     return out;
   }
-  if (changes.all_live && state_ != WorkerState::Failed) {
+  const EditPolicy need = state_ == WorkerState::Failed ? EditPolicy::Fixed : diff.strictest();
+  if (need == EditPolicy::Live) {
     sim_->applyLiveParameters(edited);
     spec_ = std::make_shared<const SceneSpec>(std::move(edited));
     fingerprint_ = sceneFingerprint(writeSceneToml(*spec_));
-    event_ =
-        joined(changes.keys) + " applied in place at step " + std::to_string(sim_->stepCount());
+    event_ = diff.keys() + " applied in place at step " + std::to_string(sim_->stepCount());
     return out;
   }
-  rebuild(std::move(edited), joined(changes.keys) + " changed");
+  if (need == EditPolicy::Rebuild) {
+    auto next = std::make_unique<Simulation>(edited);  // sim_ stays as it was if this throws
+    next->restore(sim_->dynamicState());
+    sim_ = std::move(next);
+    spec_ = std::make_shared<const SceneSpec>(std::move(edited));
+    fingerprint_ = sceneFingerprint(writeSceneToml(*spec_));
+    event_ = diff.keys() + " changed; rebuilt, continuing at step " + std::to_string(sim_->stepCount());
+    out.continued = true;
+    return out;
+  }
+  rebuild(std::move(edited), diff.keys() + " changed");
   out.rebuilt = true;
   return out;
 }

@@ -7,8 +7,9 @@
 // so `result.sequence` names a Published that shows it. A scene edit (set) is validated exactly
 // as a scene file is: the value through the parameter table, then the whole edited scene through
 // checkScene(); a refused edit changes nothing and carries the errors.
-// An accepted edit of live-editable keys only applies in place and time goes on; any other key
-// rebuilds the Simulation from the edited scene and simulated time restarts at 0.
+// An accepted edit goes by the table's edit policy of the keys it changes (sceneDiff): live keys
+// apply in place; a rebuild key builds a new Simulation from the edited scene with the current
+// state restored into it, and time goes on; a fixed key rebuilds from t = 0.
 #pragma once
 
 #include <chrono>
@@ -42,13 +43,14 @@ struct CommandResult {
   bool ok = true;
   std::vector<SceneError> errors;  // why it was refused (key paths named); empty when ok
   bool rebuilt = false;            // the Simulation was rebuilt from the scene; t restarted at 0
+  bool continued = false;          // rebuilt with the current state restored; t went on
   std::uint64_t sequence = 0;      // the first Published that shows the command's effect
 };
 
 // One mailbox value: a whole step's snapshot and the worker's status at that instant.
 struct Published {
   std::uint64_t sequence = 0;  // 1, 2, 3, ... in publishing order
-  std::uint64_t build = 0;  // how many times the Simulation was built: 1 at start, +1 per rebuild
+  std::uint64_t build = 0;  // runs so far: 1 at start, +1 whenever simulated time restarts at 0
   WorkerState state = WorkerState::Paused;
   FrameSnapshot frame;  // a whole step: particles, rings, walls, diagnostics; when failed, the
                         // state that failed the check (the last good one stays in the Simulation)

@@ -2,7 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <numbers>
+#include <tuple>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/Sparse>
 
 namespace rbcflow {
 
@@ -40,6 +47,35 @@ MembraneEnergy ringEnergy(const Vec2* x, std::size_t n, const MembraneParams& p)
   return e;
 }
 
+namespace {
+
+// paper Eq. 1: the force -dE/dr_i on the start r_i of spring b = r_{i+1} - r_i of length lb;
+// the opposite acts on its end. Adds the spring's energy to `e`.
+inline Vec2 springForce(const Vec2& b, double lb, const MembraneParams& p, double& e) {
+  const double strain = (lb - p.l0) / p.l0;
+  e += 0.5 * p.k_l * strain * strain;
+  return (p.k_l * strain / p.l0) * (b / lb);
+}
+
+// paper Eq. 2: bending at node i between a = r_i - r_{i-1} and b = r_{i+1} - r_i, with
+// dE/dc = -K_b / (1 + c)^2 for c = cos(theta_i): the forces on r_{i-1}, r_i and r_{i+1}, added
+// to fm, fi and fp. Adds the node's energy to `e` and returns 1 + c.
+inline double bendForces(const Vec2& a, const Vec2& b, double la, double lb, const MembraneParams& p,
+                         double& e, Vec2& fm, Vec2& fi, Vec2& fp) {
+  const double c = a.dot(b) / (la * lb);
+  const double opc = 1 + c;
+  e += 0.5 * p.k_b * (1 - c) / opc;
+  const double dE_dc = -p.k_b / (opc * opc);
+  const Vec2 dc_da = b / (la * lb) - c * a / (la * la);
+  const Vec2 dc_db = a / (la * lb) - c * b / (lb * lb);
+  fm += dE_dc * dc_da;
+  fi -= dE_dc * (dc_da - dc_db);
+  fp -= dE_dc * dc_db;
+  return opc;
+}
+
+}  // namespace
+
 MembraneForces ringForces(const Vec2* x, std::size_t n, const MembraneParams& p, Vec2* f) {
   MembraneForces out;
   MembraneEnergy& e = out.energy;
@@ -53,27 +89,16 @@ MembraneForces ringForces(const Vec2* x, std::size_t n, const MembraneParams& p,
     const double la = a.norm(), lb = b.norm();
 
     // paper Eq. 1: spring i -> i+1 pulls its ends together when stretched.
-    const double strain = (lb - p.l0) / p.l0;
-    e.stretch += 0.5 * p.k_l * strain * strain;
-    const Vec2 fs = (p.k_l * strain / p.l0) * (b / lb);  // -dE/dr_i; the opposite acts on i+1
+    const Vec2 fs = springForce(b, lb, p, e.stretch);
     f[i] += fs;
     f[ip] -= fs;
 
-    // paper Eq. 2: bending at node i; dE/dc = -K_b / (1 + c)^2 with c = cos(theta_i).
-    const double c = a.dot(b) / (la * lb);
-    const double opc = 1 + c;
-    e.bend += 0.5 * p.k_b * (1 - c) / opc;
+    // paper Eq. 2: bending at node i.
+    const double opc = bendForces(a, b, la, lb, p, e.bend, f[im], f[i], f[ip]);
     if (opc < out.min_one_plus_cos) {
       out.min_one_plus_cos = opc;
       out.sharpest_node = i;
     }
-    const double dE_dc = -p.k_b / (opc * opc);
-    const Vec2 dc_da = b / (la * lb) - c * a / (la * la);
-    const Vec2 dc_db = a / (la * lb) - c * b / (lb * lb);
-    // a = r_i - r_{i-1}, b = r_{i+1} - r_i
-    f[im] += dE_dc * dc_da;
-    f[i] -= dE_dc * (dc_da - dc_db);
-    f[ip] -= dE_dc * dc_db;
 
     // paper Eq. 3: ds/dr_i = 1/2 (y_{i+1} - y_{i-1}, x_{i-1} - x_{i+1}).
     const Vec2 grad_s(0.5 * (x[ip].y() - x[im].y()), 0.5 * (x[im].x() - x[ip].x()));
@@ -84,128 +109,233 @@ MembraneForces ringForces(const Vec2* x, std::size_t n, const MembraneParams& p,
 
 namespace {
 
-// Energy and gradient of the ring as a flat vector, for the minimiser.
-double energyAndGradient(const std::vector<double>& q, const MembraneParams& p,
-                         std::vector<double>& g) {
-  const std::size_t n = q.size() / 2;
+using Dofs = Eigen::VectorXd;  // node coordinates x0, y0, x1, y1, ...
+
+// Energy and gradient of the ring at q, or infinity where a bending angle reaches pi.
+double energyAndGradient(const Dofs& q, const MembraneParams& p, Dofs& g) {
+  const std::size_t n = std::size_t(q.size()) / 2;
   const Vec2* x = reinterpret_cast<const Vec2*>(q.data());
   std::vector<Vec2> f(n, Vec2::Zero());
   const MembraneForces mf = ringForces(x, n, p, f.data());
-  for (std::size_t i = 0; i < n; ++i) {
-    g[2 * i] = -f[i].x();
-    g[2 * i + 1] = -f[i].y();
-  }
+  g = -Eigen::Map<const Dofs>(f.data()->data(), q.size());
   return mf.min_one_plus_cos > 0 ? mf.energy.total() : HUGE_VAL;
 }
 
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
+// Gradient of the area S = 1/2 sum (x_i y_{i+1} - x_{i+1} y_i) (paper Eq. 3's s).
+Dofs areaGradient(const Dofs& q) {
+  const Eigen::Index n = q.size() / 2;
+  Dofs d(q.size());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index im = (i + n - 1) % n, ip = (i + 1) % n;
+    d[2 * i] = 0.5 * (q[2 * ip + 1] - q[2 * im + 1]);
+    d[2 * i + 1] = 0.5 * (q[2 * im] - q[2 * ip]);
+  }
+  return d;
 }
 
-}  // namespace
+// The ring energy's Hessian without the rank-one part u u^T of the area penalty,
+// u = sqrt(K_s) / s_e grad S (dampedStep adds it). A spring's Hessian in b = r_{i+1} - r_i is
+// K_l / l0^2 (b^ b^T + (1 - l0/|b|) (1 - b^ b^T)); a bending node's, over its three nodes, comes
+// from central differences of bendForces; the area penalty adds (K_s ds / s_e) times the
+// (constant) Hessian of S. With `convex`, a positive semi-definite model instead (projected
+// Newton): each spring's and each bending node's Hessian with its negative eigenvalues set to
+// zero, and the area penalty by its Gauss-Newton part u u^T alone.
+Eigen::SparseMatrix<double> hessian(const Dofs& q, const MembraneParams& p, bool convex) {
+  const Eigen::Index n = q.size() / 2;
+  const Vec2* x = reinterpret_cast<const Vec2*>(q.data());
+  const double eps = 1e-6 * p.l0;
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(std::size_t(n) * (16 + 36));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index im = (i + n - 1) % n, ip = (i + 1) % n;
+    // Spring i -> i+1.
+    const Vec2 b = x[ip] - x[i];
+    const double lb = b.norm();
+    const Vec2 bh = b / lb;
+    const Eigen::Matrix2d bb = bh * bh.transpose();
+    const Eigen::Matrix2d hs =
+        p.k_l / (p.l0 * p.l0) *
+        (bb + (convex ? std::max(0.0, 1 - p.l0 / lb) : 1 - p.l0 / lb) * (Eigen::Matrix2d::Identity() - bb));
+    const Eigen::Index sn[2] = {i, ip};
+    for (int u = 0; u < 2; ++u)
+      for (int v = 0; v < 2; ++v)
+        for (int r = 0; r < 2; ++r)
+          for (int c = 0; c < 2; ++c)
+            t.emplace_back(2 * sn[u] + r, 2 * sn[v] + c, (u == v ? 1 : -1) * hs(r, c));
+    // Bending at node i over (r_{i-1}, r_i, r_{i+1}).
+    Eigen::Matrix<double, 6, 6> hb;
+    Eigen::Matrix<double, 6, 1> y;
+    y << x[im], x[i], x[ip];
+    auto gradient = [&](const Eigen::Matrix<double, 6, 1>& z) {
+      const Vec2 am = z.segment<2>(2) - z.segment<2>(0), bp = z.segment<2>(4) - z.segment<2>(2);
+      Vec2 f0 = Vec2::Zero(), f1 = Vec2::Zero(), f2 = Vec2::Zero();
+      double e = 0;
+      bendForces(am, bp, am.norm(), bp.norm(), p, e, f0, f1, f2);
+      Eigen::Matrix<double, 6, 1> gz;
+      gz << -f0, -f1, -f2;
+      return gz;
+    };
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, 1> yp = y, ym = y;
+      yp[k] += eps;
+      ym[k] -= eps;
+      hb.col(k) = (gradient(yp) - gradient(ym)) / (2 * eps);
+    }
+    Eigen::Matrix<double, 6, 6> hp = 0.5 * (hb + hb.transpose());
+    if (convex) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(hp);
+      hp = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+    }
+    const Eigen::Index bn[3] = {im, i, ip};
+    for (int u = 0; u < 3; ++u)
+      for (int v = 0; v < 3; ++v)
+        for (int r = 0; r < 2; ++r)
+          for (int c = 0; c < 2; ++c) t.emplace_back(2 * bn[u] + r, 2 * bn[v] + c, hp(2 * u + r, 2 * v + c));
+  }
+  if (!convex) {
+    const double area_scale = p.k_s * (ringArea(x, std::size_t(n)) - p.s_e) / (p.s_e * p.s_e);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Index ip = (i + 1) % n;
+      t.emplace_back(2 * i, 2 * ip + 1, 0.5 * area_scale);
+      t.emplace_back(2 * ip + 1, 2 * i, 0.5 * area_scale);
+      t.emplace_back(2 * i + 1, 2 * ip, -0.5 * area_scale);
+      t.emplace_back(2 * ip, 2 * i + 1, -0.5 * area_scale);
+    }
+  }
+  Eigen::SparseMatrix<double> h(q.size(), q.size());
+  h.setFromTriplets(t.begin(), t.end());
+  return h;
+}
 
-// Limited-memory BFGS with a backtracking (Armijo) line search on the total ring energy, from
-// the circle slightly flattened along y (which breaks the circle's symmetry so that the cell
-// buckles with its long axis along x). All three energies are scale-free, so the minimisation
-// runs on the unit circle with energies in units of K_b (numbers near 1), and the result is
-// scaled by r_c. Converged when the largest force is below 1e-5 K_b / r_c (bending forces are of
-// order K_b / r_c; the shape then no longer changes in the fifth digit), or when the energy has
-// stopped changing beyond round-off for 100 iterations.
-RestShape restShape(double r_c, double area_ratio, const MembraneParams& stiffness,
-                    std::size_t n) {
-  MembraneParams p;
-  p.k_l = stiffness.k_l / stiffness.k_b;
+// The damped Newton step d solving (H + lambda I + u u^T) d = -g, or an empty vector when that
+// matrix is not positive definite (or singular). The rank-one term goes in as a border,
+//   [H + lambda I, u; u^T, -1] [d; z] = [-g; 0],
+// which stays sparse; by Sylvester's law of inertia the bordered matrix has exactly one negative
+// pivot when H + lambda I + u u^T is positive definite.
+Dofs dampedStep(const Eigen::SparseMatrix<double>& h, const Dofs& u, const Dofs& g, double lambda) {
+  const Eigen::Index m = h.rows();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(std::size_t(h.nonZeros() + 3 * m + 1));
+  for (Eigen::Index k = 0; k < h.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(h, k); it; ++it)
+      t.emplace_back(it.row(), it.col(), it.value());
+  for (Eigen::Index i = 0; i < m; ++i) {
+    t.emplace_back(i, i, lambda);
+    t.emplace_back(i, m, u[i]);
+    t.emplace_back(m, i, u[i]);
+  }
+  t.emplace_back(m, m, -1.0);
+  Eigen::SparseMatrix<double> k(m + 1, m + 1);
+  k.setFromTriplets(t.begin(), t.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(k);
+  if (ldlt.info() != Eigen::Success) return {};
+  if ((ldlt.vectorD().array() < 0).count() != 1 || (ldlt.vectorD().array() == 0).any()) return {};
+  Dofs rhs = Dofs::Zero(m + 1);
+  rhs.head(m) = -g;
+  const Dofs d = ldlt.solve(rhs).head(m);
+  if (!d.allFinite()) return {};
+  return d;
+}
+
+
+// Newton's method on the total ring energy (paper Eqs. 1-3), from the circle slightly flattened
+// along y (which breaks the circle's symmetry so that the cell buckles with its long axis along
+// x). All three energies are scale-free, so the minimisation runs on the unit circle with
+// energies in units of K_b (numbers near 1); restShape scales the result by r_c. Each iteration
+// takes the exact Newton step where the Hessian is positive definite and the full step lowers
+// the energy, else the step of the projected (convex) model with a line search (see hessian()).
+// Converged when the largest force is below 1e-5 K_b / r_c (bending forces are of order
+// K_b / r_c; the shape then no longer changes in the fifth digit), or below the round-off floor
+// of the forces (1e-10 of the largest single term's force) once no step lowers the energy.
+// K_l / K_b and K_s / K_b come in `p.k_l` and `p.k_s`.
+RestShape unitRestShape(double area_ratio, MembraneParams p, std::size_t n) {
   p.k_b = 1;
-  p.k_s = stiffness.k_s / stiffness.k_b;
   p.l0 = 2 * std::numbers::pi / n;
   p.s_e = area_ratio * std::numbers::pi;
-  std::vector<double> q(2 * n);
+  Dofs q(2 * n);
   for (std::size_t i = 0; i < n; ++i) {
     const double phi = 2 * std::numbers::pi * i / n;
     q[2 * i] = std::cos(phi);
     q[2 * i + 1] = 0.99 * std::sin(phi);
   }
 
-  constexpr int kMemory = 12, kMaxIterations = 100000;
+  constexpr int kMaxIterations = 500;
   const double force_tol = 1e-5;
-  int stalled = 0;
-  std::vector<std::vector<double>> S, Y;
-  std::vector<double> rho_hist;
-  std::vector<double> g(2 * n), g_new(2 * n), d(2 * n), q_new(2 * n);
+  Dofs g, g_new;
   double E = energyAndGradient(q, p, g);
   RestShape out;
   int it = 0;
   for (; it < kMaxIterations; ++it) {
-    double gmax = 0;
-    for (double v : g) gmax = std::max(gmax, std::abs(v));
+    const double gmax = g.lpNorm<Eigen::Infinity>();
     if (gmax < force_tol) {
       out.converged = true;
       break;
     }
-    // Two-loop recursion: d = -H g.
-    d = g;
-    std::vector<double> alpha(S.size());
-    for (std::size_t k = S.size(); k-- > 0;) {
-      alpha[k] = rho_hist[k] * dot(S[k], d);
-      for (std::size_t m = 0; m < d.size(); ++m) d[m] -= alpha[k] * Y[k][m];
+    const Dofs u = (std::sqrt(p.k_s) / p.s_e) * areaGradient(q);
+    const Eigen::SparseMatrix<double> exact = hessian(q, p, false);
+    double scale = u.squaredNorm() / double(u.size());
+    for (Eigen::Index i = 0; i < exact.rows(); ++i) scale = std::max(scale, std::abs(exact.coeff(i, i)));
+    // Accept q + step d at the first step length of `steps` that satisfies Armijo's condition.
+    auto lineSearch = [&](const Dofs& d, int steps) {
+      const double slope = g.dot(d);
+      if (d.size() == 0 || !(slope < 0)) return false;
+      double step = 1;
+      for (int k = 0; k < steps; ++k, step *= 0.5) {
+        const Dofs q_new = q + step * d;
+        const double E_new = energyAndGradient(q_new, p, g_new);
+        if (E_new <= E + 1e-4 * step * slope) {
+          q = q_new;
+          g.swap(g_new);
+          E = E_new;
+          return true;
+        }
+      }
+      return false;
+    };
+    // Newton's step on the exact Hessian (damped only enough to pin the rigid motions) where it
+    // is positive definite and the full step lowers the energy: quadratic convergence near the
+    // minimum. Else the convex model's step with a backtracking line search, damped further until
+    // some step length lowers the energy.
+    bool taken = lineSearch(dampedStep(exact, u, g, 1e-10 * scale), 1);
+    if (!taken) {
+      const Eigen::SparseMatrix<double> convex = hessian(q, p, true);
+      for (double lambda = 1e-12 * scale; !taken && lambda < 1e8 * scale; lambda *= 10)
+        taken = lineSearch(dampedStep(convex, u, g, lambda), 34);
     }
-    const double gamma = S.empty() ? 1e-3 * p.l0 / gmax : dot(S.back(), Y.back()) / dot(Y.back(), Y.back());
-    for (double& v : d) v *= gamma;
-    for (std::size_t k = 0; k < S.size(); ++k) {
-      const double beta = rho_hist[k] * dot(Y[k], d);
-      for (std::size_t m = 0; m < d.size(); ++m) d[m] += (alpha[k] - beta) * S[k][m];
-    }
-    for (double& v : d) v = -v;
-    double slope = dot(g, d);
-    if (slope >= 0) {  // not a descent direction: restart from steepest descent
-      S.clear(), Y.clear(), rho_hist.clear();
-      for (std::size_t m = 0; m < d.size(); ++m) d[m] = -1e-3 * p.l0 / gmax * g[m];
-      slope = dot(g, d);
-    }
-    // Backtracking line search (Armijo condition).
-    double step = 1, E_new = 0;
-    bool decreased = false;
-    for (int ls = 0; ls < 60 && !decreased; ++ls) {
-      for (std::size_t m = 0; m < q.size(); ++m) q_new[m] = q[m] + step * d[m];
-      E_new = energyAndGradient(q_new, p, g_new);
-      decreased = E_new <= E + 1e-4 * step * slope;
-      if (!decreased) step *= 0.5;
-    }
-    if (!decreased) {  // at the minimum to round-off
-      out.converged = true;
-      break;
-    }
-    // Update the curvature history.
-    std::vector<double> s_k(q.size()), y_k(q.size());
-    for (std::size_t m = 0; m < q.size(); ++m) s_k[m] = q_new[m] - q[m], y_k[m] = g_new[m] - g[m];
-    const double sy = dot(s_k, y_k);
-    if (sy > 0) {
-      S.push_back(std::move(s_k));
-      Y.push_back(std::move(y_k));
-      rho_hist.push_back(1 / sy);
-      if (S.size() > kMemory) S.erase(S.begin()), Y.erase(Y.begin()), rho_hist.erase(rho_hist.begin());
-    }
-    stalled = std::abs(E_new - E) <= 1e-15 * std::abs(E) ? stalled + 1 : 0;
-    q.swap(q_new);
-    g.swap(g_new);
-    E = E_new;
-    if (stalled >= 100) {
-      out.converged = true;
+    if (!taken) {
+      // No step lowers the energy: the minimum to round-off, if the forces are at their floor.
+      const Vec2* x = reinterpret_cast<const Vec2*>(q.data());
+      double term_scale = 0;
+      for (const MembraneParams& only :
+           {MembraneParams{p.k_l, 0, 0, p.l0, p.s_e}, MembraneParams{0, p.k_b, 0, p.l0, p.s_e},
+            MembraneParams{0, 0, p.k_s, p.l0, p.s_e}}) {
+        std::vector<Vec2> f(n, Vec2::Zero());
+        ringForces(x, n, only, f.data());
+        for (const Vec2& v : f) term_scale = std::max(term_scale, v.cwiseAbs().maxCoeff());
+      }
+      out.converged = gmax < 1e-10 * term_scale;
       break;
     }
   }
 
-  // Scale to r_c, centre the shape and measure it.
-  for (double& v : q) v *= r_c;
+  // Centre the shape and measure it.
+  out.max_force = g.lpNorm<Eigen::Infinity>();
   out.nodes.resize(n);
   Vec2 c = Vec2::Zero();
   for (std::size_t i = 0; i < n; ++i) c += Vec2(q[2 * i], q[2 * i + 1]);
   c /= double(n);
+  // Long axis along x: rotate by minus the angle of the nodes' principal axis (the minimiser
+  // keeps the orientation of the start only up to the rigid rotation, which costs no energy).
+  double sxx = 0, syy = 0, sxy = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 r = Vec2(q[2 * i], q[2 * i + 1]) - c;
+    sxx += r.x() * r.x(), syy += r.y() * r.y(), sxy += r.x() * r.y();
+  }
+  const double axis = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  const Eigen::Rotation2Dd align(-axis);
   Vec2 lo(HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL);
   for (std::size_t i = 0; i < n; ++i) {
-    out.nodes[i] = Vec2(q[2 * i], q[2 * i + 1]) - c;
+    out.nodes[i] = align * (Vec2(q[2 * i], q[2 * i + 1]) - c);
     lo = lo.cwiseMin(out.nodes[i]);
     hi = hi.cwiseMax(out.nodes[i]);
   }
@@ -213,8 +343,47 @@ RestShape restShape(double r_c, double area_ratio, const MembraneParams& stiffne
   out.thickness = hi.y() - lo.y();
   out.area = ringArea(out.nodes.data(), n);
   out.perimeter = ringPerimeter(out.nodes.data(), n);
-  out.energy = E * stiffness.k_b;  // back from units of K_b
+  out.energy = E;
   out.iterations = it;
+  return out;
+}
+
+}  // namespace
+
+// Shapes are kept per distinct (area ratio, nodes, K_l / K_b, K_s / K_b) for the process (at
+// most kKept of them, then the store starts afresh), so that the checker, the builder and a
+// rebuild in the window compute each once.
+RestShape restShape(double r_c, double area_ratio, const MembraneParams& stiffness,
+                    std::size_t n) {
+  constexpr std::size_t kKept = 256;
+  using Key = std::tuple<double, std::size_t, double, double>;
+  static std::mutex mutex;
+  static std::map<Key, RestShape> kept;
+  MembraneParams ratios;
+  ratios.k_l = stiffness.k_l / stiffness.k_b;
+  ratios.k_s = stiffness.k_s / stiffness.k_b;
+  const Key key{area_ratio, n, ratios.k_l, ratios.k_s};
+  RestShape unit;
+  {
+    std::lock_guard lock(mutex);
+    auto it = kept.find(key);
+    if (it != kept.end()) unit = it->second;
+  }
+  if (unit.nodes.empty()) {
+    unit = unitRestShape(area_ratio, ratios, n);
+    std::lock_guard lock(mutex);
+    if (kept.size() >= kKept) kept.clear();
+    kept.emplace(key, unit);
+  }
+  // Back from the unit circle and units of K_b.
+  RestShape out = unit;
+  for (Vec2& x : out.nodes) x *= r_c;
+  out.length *= r_c;
+  out.thickness *= r_c;
+  out.area *= r_c * r_c;
+  out.perimeter *= r_c;
+  out.energy *= stiffness.k_b;
+  out.max_force *= stiffness.k_b / r_c;
   return out;
 }
 

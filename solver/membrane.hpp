@@ -58,7 +58,8 @@ constexpr double kMinOnePlusCos = 1e-3;
 
 // Equilibrium ("rest") shape of a ring that starts as a circle of radius r_c with n nodes and
 // deflates to area_ratio times the circle's area (model.md §3), centred at the origin with its
-// long axis along x.
+// long axis along x. Every caller (the scene checker, the simulation's builder, `rbcflow shape`)
+// takes the shape from here; a shape that did not converge is refused by the checker.
 struct RestShape {
   std::vector<Vec2> nodes;  // [m], counter-clockwise
   double length = 0;        // x extent [m]
@@ -66,6 +67,7 @@ struct RestShape {
   double area = 0;          // [m^2]
   double perimeter = 0;     // [m]
   double energy = 0;        // total ring energy at the minimum [J/m]
+  double max_force = 0;     // largest force component left on a node [J/m^2]
   int iterations = 0;
   bool converged = false;
 };

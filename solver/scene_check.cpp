@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <unistd.h>
 #include <limits>
-#include <map>
+#include <set>
 #include <tuple>
 #include <numbers>
 #include <string>
@@ -319,28 +319,6 @@ struct PlacedCell {
   Vec2 lo, hi;              // bounding box [m]
 };
 
-// Rest shapes computed once per distinct (radius, area ratio) within one check, with the
-// stiffnesses of the first cell that has them, as Simulation seeds them (the shape depends on the
-// stiffnesses only through K_l/K_b and K_s/K_b, and by < 0.2 % in length between 0.001 and 50
-// K_b). A shape that did not converge is still used: its geometry is what the checks need.
-class RestShapes {
- public:
-  const RestShape& of(const CellSpec& c) {
-    const std::tuple<double, double, int> key{c.radius, c.area_ratio, c.nodes};
-    auto it = shapes_.find(key);
-    if (it == shapes_.end())
-      it = shapes_
-               .emplace(key, restShape(c.radius, c.area_ratio,
-                                       MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0},
-                                       std::size_t(c.nodes)))
-               .first;
-    return it->second;
-  }
-
- private:
-  std::map<std::tuple<double, double, int>, RestShape> shapes_;
-};
-
 PlacedCell place(const CellSpec& c, const RestShape& shape) {
   PlacedCell out;
   const double angle = c.orientation * std::numbers::pi / 180.0;
@@ -475,10 +453,36 @@ void checkCells(Report& r, const SceneSpec& s) {
                            " m; reduce dx, or use fewer nodes (cells[].nodes)");
 
   // Each cell on its own: inside the domain, and thin enough for the throat.
-  RestShapes shapes;
+  // The rest shapes' cost first: the distinct ones (by what the shape depends on) together.
+  std::set<std::tuple<double, int, double, double>> distinct;
+  std::size_t shape_nodes = 0;
+  for (const CellSpec& c : s.cells)
+    if (distinct.emplace(c.area_ratio, c.nodes, c.k_l / c.k_b, c.k_s / c.k_b).second)
+      shape_nodes += std::size_t(c.nodes);
+  if (shape_nodes > kMaxRestShapeNodes) {
+    r.add("cells[0].nodes", std::to_string(distinct.size()) + " distinct rest shapes of " +
+                                std::to_string(shape_nodes) + " nodes together, more than the " +
+                                std::to_string(kMaxRestShapeNodes) +
+                                " rbcflow minimises for one scene; give cells the same area ratio, "
+                                "nodes and stiffness ratios K_l/K_b, K_s/K_b, or fewer nodes");
+    return;
+  }
+
+  // Each cell's rest shape as Simulation seeds it: one that did not converge is refused (its
+  // geometry is still what the placement checks below need).
   std::vector<PlacedCell> placed;
   for (std::size_t i = 0; i < s.cells.size(); ++i) {
-    placed.push_back(place(s.cells[i], shapes.of(s.cells[i])));
+    const CellSpec& c = s.cells[i];
+    const RestShape shape =
+        restShape(c.radius, c.area_ratio, MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0}, std::size_t(c.nodes));
+    if (!shape.converged)
+      r.add("cells[" + std::to_string(i) + "].nodes",
+            "the rest shape of cells[" + std::to_string(i) + "] did not converge: after " +
+                std::to_string(shape.iterations) + " Newton iterations the largest force on a node is " +
+                approx(shape.max_force) + " N/m, more than 1e-5 K_b / r_c = " +
+                approx(1e-5 * c.k_b / c.radius) +
+                " N/m; use fewer nodes (cells[].nodes), or a larger bending_stiffness");
+    placed.push_back(place(c, shape));
     checkCellInDomain(r, s, i, placed.back());
     if (stenosisValid(s) && placed.back().thickness > s.stenosis_throat)
       r.add("cells[" + std::to_string(i) + "].radius",

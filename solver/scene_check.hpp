@@ -24,6 +24,9 @@ constexpr double kMinStepPerEndTime = 1e-12; // 4500 times the rounding of t nea
 constexpr double kMaxRows = 1e7;             // diagnostics rows (about 1 GB of diagnostics.h5)
 constexpr double kMaxFrames = 1e5;           // frames (.vtp, fields.h5, PNG)
 constexpr std::size_t kMaxCells = 100;       // cells in a scene (the paper: up to 3)
+// Nodes of the distinct rest shapes of a scene, together (one Newton minimisation each, at most
+// about 1 s for 1000 nodes of the softest cells; cells differing only in size share a shape).
+constexpr std::size_t kMaxRestShapeNodes = 1000;
 
 // This machine's physical memory [bytes]; 0 if unknown.
 double physicalMemoryBytes();

@@ -6,6 +6,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <system_error>
 #include <utility>
 
@@ -109,11 +110,11 @@ class Entry {
     return *this;
   }
   Entry& live() {
-    p_.live_editable = true;
+    p_.edit = EditPolicy::Live;
     return *this;
   }
-  Entry& rebuild() {
-    p_.needs_rebuild = true;
+  Entry& fixed() {
+    p_.edit = EditPolicy::Fixed;
     return *this;
   }
   Entry& slider(double min, double max, bool log = false) {
@@ -179,7 +180,7 @@ void addSide(std::vector<ParamInfo>& t, const std::string& side, SideSpec SceneS
                   .choices(names(kSideTypeNames))
                   .byDefault(std::string("\"") + default_type + "\"")
                   .doc("periodic (wraps to the opposite side) or a no-slip wall")
-                  .rebuild()
+                  .fixed()
                   .field([member](auto& s) -> auto& { return (s.*member).type; }));
   t.push_back(Entry("boundary." + side + ".velocity", ParamType::Vec2, "m/s")
                   .byDefault("[0.0, 0.0]")
@@ -194,7 +195,7 @@ void addPhase(std::vector<ParamInfo>& t, const std::string& phase, PhaseSpec Sce
                   .range(above(0))
                   .byDefault(default_density)
                   .doc("rest density rho0 of the " + what)
-                  .rebuild()
+                  .fixed()
                   .field([member](auto& s) -> auto& { return (s.*member).density; }));
   t.push_back(Entry("fluid." + phase + ".viscosity", ParamType::Double, "Pa s")
                   .range(atLeast(0))
@@ -219,19 +220,19 @@ std::vector<ParamInfo> buildTable() {
                   .range(above(0))
                   .required()
                   .doc("x extent of the domain [0, length]")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.length; }));
   t.push_back(Entry("domain.height", ParamType::Double, "m")
                   .range(above(0))
                   .required()
                   .doc("y extent of the domain [0, height]; walls sit on its edges")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.height; }));
   t.push_back(Entry("domain.dx", ParamType::Double, "m")
                   .range(above(0))
                   .required()
                   .doc("initial particle spacing; must divide length and height")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.dx; }));
   t.push_back(Entry("domain.lattice_seed", ParamType::Int, "-")
                   .range(closed(0, 2147483647))
@@ -240,7 +241,7 @@ std::vector<ParamInfo> buildTable() {
                        "point by up to 1e-6 dx in x and y, drawn from this seed, so that "
                        "replicas of a scene differ only far below the physics (rbcflow run "
                        "--replicas); 0 = the exact lattice")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.lattice_seed; }));
 
   // [boundary.left|right|bottom|top]
@@ -255,18 +256,18 @@ std::vector<ParamInfo> buildTable() {
           .range(atLeast(0))
           .byDefault("0.0")
           .doc("throat diameter d of a cosine narrowing of both walls; 0 = straight channel")
-          .rebuild()
+          .fixed()
           .field([](auto& s) -> auto& { return s.stenosis_throat; }));
   t.push_back(Entry("stenosis.length", ParamType::Double, "m")
                   .range(atLeast(0))
                   .byDefault("0.0")
                   .doc("length of the narrowing along x, centred on stenosis.center")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.stenosis_length; }));
   t.push_back(Entry("stenosis.center", ParamType::Double, "m")
                   .byDefault("0.0")
                   .doc("x of the throat")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.stenosis_center; }));
 
   // [fluid.plasma], [fluid.cytoplasm]
@@ -310,19 +311,20 @@ std::vector<ParamInfo> buildTable() {
                   .range(atLeast(0))
                   .byDefault("0.0")
                   .doc("cut-off distance r0 of the repulsion; 0 = dx")
+                  .fixed()  // the fluid lattice keeps 0.9 r0 clear of the membranes
                   .field([](auto& s) -> auto& { return s.repulsion_range; }));
 
   // [[cells]]: one block per red blood cell (model.md §3).
   t.push_back(Entry("cells[].center", ParamType::Vec2, "m")
                   .required("where the cell starts")
                   .doc("centre [x, y] of the cell's rest shape")
-                  .rebuild()
+                  .fixed()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.center; }));
   t.push_back(Entry("cells[].orientation", ParamType::Double, "deg")
                   .byDefault("90.0")
                   .doc("angle of the long axis from +x, counter-clockwise; 90 = upright")
-                  .rebuild()
+                  .fixed()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.orientation; }));
   t.push_back(Entry("cells[].radius", ParamType::Double, "m")
@@ -330,7 +332,7 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("2.8e-06")
                   .doc("radius r_c of the initial circle of membrane nodes")
                   .slider(1.5e-6, 3.6e-6)  // the paper's r_c from 1.95 to 3.3 um, with margin
-                  .rebuild()
+                  .fixed()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.radius; }));
   t.push_back(Entry("cells[].area_ratio", ParamType::Double, "-")
@@ -338,7 +340,7 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("0.54")
                   .doc("s* = target area / initial circle area; 0.54 = healthy biconcave cell")
                   .slider(0.4, 1.0)
-                  .rebuild()
+                  .fixed()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.area_ratio; }));
   t.push_back(Entry("cells[].bending_stiffness", ParamType::Double, "J/m")
@@ -364,12 +366,12 @@ std::vector<ParamInfo> buildTable() {
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.k_s; }));
   t.push_back(Entry("cells[].nodes", ParamType::Int, "-")
-                  .range(closed(16, 2000))
+                  .range(closed(16, 1000))
                   .byDefault("88")
                   .doc("membrane nodes in the ring (paper: 88). The stiffnesses act per spring "
                        "and per node, so at n nodes the same continuum moduli need K_b n/88 and "
                        "K_l 88/n, as rbcflow bench --convergence does")
-                  .rebuild()
+                  .fixed()
                   .element(
                       &SceneSpec::cells, [](auto& c) -> auto& { return c.nodes; }));
 
@@ -378,7 +380,7 @@ std::vector<ParamInfo> buildTable() {
                   .range(closed(1.0, 2.0))
                   .byDefault("1.2")
                   .doc("smoothing length h = h_factor * dx")
-                  .rebuild()
+                  .fixed()
                   .field([](auto& s) -> auto& { return s.h_factor; }));
   t.push_back(Entry("sph.expected_speed", ParamType::Double, "m/s")
                   .range(above(0))
@@ -692,6 +694,56 @@ const std::vector<ParamInfo>& sceneParams() {
 const std::vector<std::string>& sceneSections() {
   static const std::vector<std::string> sections = buildSections();
   return sections;
+}
+
+const char* editPolicyName(EditPolicy e) {
+  switch (e) {
+    case EditPolicy::Live:
+      return "live";
+    case EditPolicy::Rebuild:
+      return "rebuild";
+    case EditPolicy::Fixed:
+      return "fixed";
+  }
+  return "?";
+}
+
+EditPolicy SceneDiff::strictest() const {
+  EditPolicy e = EditPolicy::Live;
+  for (const SceneChange& c : changes) e = std::max(e, c.edit);
+  return e;
+}
+
+const SceneChange* SceneDiff::firstAtLeast(EditPolicy e) const {
+  for (const SceneChange& c : changes)
+    if (c.edit >= e) return &c;
+  return nullptr;
+}
+
+std::string SceneDiff::keys() const {
+  std::string out;
+  for (const SceneChange& c : changes) out += (out.empty() ? "" : ", ") + c.key;
+  return out;
+}
+
+// Element by element; an array whose length differs is one Fixed change (cells are particles).
+SceneDiff sceneDiff(const SceneSpec& a, const SceneSpec& b) {
+  SceneDiff d;
+  std::set<std::string> resized;
+  for (const ParamInfo& p : sceneParams()) {
+    const std::size_t na = paramElements(p, a), nb = paramElements(p, b);
+    if (na != nb) {
+      if (resized.insert(p.array()).second)
+        d.changes.push_back({p.array(), EditPolicy::Fixed, std::to_string(na) + " elements",
+                             std::to_string(nb) + " elements"});
+      continue;
+    }
+    for (std::size_t e = 0; e < na; ++e) {
+      const ParamValue va = p.get(a, e), vb = p.get(b, e);
+      if (va != vb) d.changes.push_back({p.elementKey(e), p.edit, formatTomlValue(va), formatTomlValue(vb)});
+    }
+  }
+  return d;
 }
 
 const ParamInfo* findSceneParam(std::string_view key) {

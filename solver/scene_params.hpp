@@ -53,6 +53,16 @@ struct ParamSlider {
   bool valid() const { return max > min; }
 };
 
+// How a key may change once a simulation exists: the one policy that Simulation's live edits,
+// the window's worker and the restart check all read (through sceneDiff).
+//   Live:    applied in place at the next step (Simulation::applyLiveParameters).
+//   Rebuild: a new Simulation is built from the edited scene and the current state is restored
+//            into it, as a restart from a checkpoint does: the run goes on from its time.
+//   Fixed:   the particles themselves depend on it (their number, places, masses), so it is
+//            fixed for a run: the window starts again from t = 0, and a restart must keep it.
+enum class EditPolicy { Live, Rebuild, Fixed };
+const char* editPolicyName(EditPolicy e);  // "live", "rebuild", "fixed"
+
 struct ParamInfo {
   std::string key;  // key path, "domain.dx"
   ParamType type = ParamType::Double;
@@ -63,8 +73,7 @@ struct ParamInfo {
   bool required = false;        // the scene must set it; the SceneSpec default is a placeholder
   std::string required_reason;  // why it is required, when not obvious
   std::string doc;              // one line for the reference, the writer and the GUI
-  bool live_editable = false;   // the GUI may change it while the simulation runs
-  bool needs_rebuild = false;   // changing it rebuilds the particles (geometry, masses)
+  EditPolicy edit = EditPolicy::Rebuild;  // how it may change once a simulation exists
   ParamSlider slider;           // the GUI's range for it, inside `range`
   ParamGetter get;
   ParamSetter set;
@@ -117,6 +126,27 @@ const std::vector<std::string>& sceneSections();
 // length and centre of an absent stenosis. The checks reject such keys unless they hold their
 // default, and the resolved scene leaves them out when they do.
 bool paramApplies(const ParamInfo& p, const SceneSpec& s);
+
+// One key that differs between two scenes: its element path ("cells[1].radius", or the array's
+// name when the number of elements differs), its policy and both values as TOML text.
+struct SceneChange {
+  std::string key;
+  EditPolicy edit = EditPolicy::Rebuild;
+  std::string from, to;
+};
+
+// Every difference from scene `a` to scene `b`, in table order.
+struct SceneDiff {
+  std::vector<SceneChange> changes;
+  bool empty() const { return changes.empty(); }
+  // The strictest policy among the changes (Live when there are none).
+  EditPolicy strictest() const;
+  // The first change with at least policy `e`, or nullptr.
+  const SceneChange* firstAtLeast(EditPolicy e) const;
+  // The changed keys, comma-separated.
+  std::string keys() const;
+};
+SceneDiff sceneDiff(const SceneSpec& a, const SceneSpec& b);
 
 // The entry with exactly this key path ("domain.dx", "cells[].radius"), or nullptr.
 const ParamInfo* findSceneParam(std::string_view key);

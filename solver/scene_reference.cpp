@@ -44,12 +44,6 @@ std::string typeCell(const ParamInfo& p) {
   return {};
 }
 
-// Whether and how the GUI may change the key.
-const char* editCell(const ParamInfo& p) {
-  if (p.live_editable) return "live";
-  if (p.needs_rebuild) return "rebuild";
-  return "-";
-}
 
 }  // namespace
 
@@ -75,16 +69,17 @@ std::string sceneReferenceMarkdown() {
       "(it\n"
       "cannot add one).\n"
       "\n"
-      "Edit: *live* keys can change while a simulation runs; *rebuild* keys rebuild the "
-      "particles;\n"
-      "`-` keys are fixed for a run.\n"
+      "Edit: *live* keys change in place while a simulation runs; changing a *rebuild* key builds\n"
+      "the simulation again and restores its state into it, so the run goes on from its time (as\n"
+      "a restart with `--set` does); *fixed* keys shape the particles and are fixed for a run (the\n"
+      "window starts again from t = 0, and a restart refuses a change).\n"
       "\n"
       "| Key | Type | Unit | Range | Default | Edit | Description |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const ParamInfo& p : sceneParams()) {
     out += "| " + code(p.key) + " | " + typeCell(p) + " | " + cell(p.unit) + " | " +
            cell(p.range.text()) + " | " + (p.required ? "*required*" : cell(code(p.default_text))) +
-           " | " + editCell(p) + " | " + cell(p.doc) +
+           " | " + editPolicyName(p.edit) + " | " + cell(p.doc) +
            (p.required_reason.empty() ? "" : " (required: " + cell(p.required_reason) + ")") +
            " |\n";
   }

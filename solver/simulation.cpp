@@ -90,16 +90,12 @@ bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q) {
 // Cells: each rest shape (paper §2.1) rotated to its orientation and placed at its centre; the
 // nodes are the membrane particles, cell after cell.
 void Simulation::seedCells(std::vector<Vec2>& mx, std::vector<std::int32_t>& mcell) {
-  std::map<std::tuple<double, double, int>, RestShape> shapes;  // by (radius, area ratio, nodes)
   for (std::size_t c = 0; c < spec_.cells.size(); ++c) {
     const CellSpec& cs = spec_.cells[c];
     Cell cell;
     cell.params = {cs.k_l, cs.k_b, cs.k_s, 2 * std::numbers::pi * cs.radius / cs.nodes,
                    cs.area_ratio * std::numbers::pi * cs.radius * cs.radius};
-    const auto key = std::tuple(cs.radius, cs.area_ratio, cs.nodes);
-    if (!shapes.count(key))
-      shapes[key] = restShape(cs.radius, cs.area_ratio, cell.params, std::size_t(cs.nodes));
-    const RestShape& rs = shapes[key];
+    const RestShape rs = restShape(cs.radius, cs.area_ratio, cell.params, std::size_t(cs.nodes));
     const double phi = cs.orientation * std::numbers::pi / 180.0;
     const Eigen::Rotation2D<double> rot(phi);
     std::vector<Vec2> poly;
@@ -360,16 +356,11 @@ void Simulation::refresh() {
 }
 
 void Simulation::applyLiveParameters(const SceneSpec& s) {
-  // Refuse a change the particles would have to be reseeded for, before touching anything.
-  for (const ParamInfo& k : sceneParams()) {
-    if (k.live_editable) continue;
-    const std::size_t n = paramElements(k, spec_);
-    if (paramElements(k, s) != n)
-      throw std::invalid_argument(k.array() + ": the number of elements differs");
-    for (std::size_t e = 0; e < n; ++e)
-      if (k.get(spec_, e) != k.get(s, e))
-        throw std::invalid_argument(k.elementKey(e) + " is not live-editable");
-  }
+  // Refuse a change that is not live (the table's edit policy), before touching anything.
+  const SceneDiff diff = sceneDiff(spec_, s);
+  if (const SceneChange* c = diff.firstAtLeast(EditPolicy::Rebuild))
+    throw std::invalid_argument(c->key + " is not live-editable (its edit policy is " +
+                                editPolicyName(c->edit) + ")");
   // The scene and everything derived from it (c0 depends on the viscosities and the drive).
   spec_ = s;
   d_ = derive(spec_);

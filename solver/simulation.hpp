@@ -135,7 +135,7 @@ class Simulation {
   Particles& state() { return p_; }
   // Rebuild the neighbour lists and recompute density, pressure and forces from the state.
   void refresh();
-  // Take the live-editable parameters of `s` (keys the table marks live_editable: stiffnesses,
+  // Take the live-editable parameters of `s` (keys whose edit policy is Live: stiffnesses,
   // viscosities, the drive) in place, without reseeding. `s` must have passed checkScene() and
   // differ from spec() only in such keys; otherwise std::invalid_argument names the first other
   // key that differs and nothing changes. The derived values follow (sound speed and EOS

@@ -158,9 +158,12 @@ TEST(Cells, LeakCounterCatchesABrokenMembraneAndStrayParticles) {
 
 // atResolution keeps the physics and changes the discretisation: nodes scale with 1/dx, K_b with
 // the node count and K_l with its inverse (model.md §3), so the rest shape stays the same as the
-// ring is refined: 44 and 88 nodes within 1 % of 176 in length and thickness. Measured: length
-// 0.06 % and 0.005 %, thickness 0.40 % and 0.92 %. The thickness is the extent of the nodes across
-// the rims, sampled at the nodes, so it does not fall monotonically with the node count.
+// ring is refined. Measured against 176 nodes with converged shapes (Newton): length 0.08 % and
+// 0.015 %, thickness 1.03 % and 0.12 % at 44 and 88 nodes. The bounds are those with about a
+// third to spare: 88 nodes (the paper's) within 0.2 % in length and thickness, 44 nodes within
+// 0.2 % in length and 1.5 % in thickness (the thickness is the nodes' extent across the rims,
+// sampled at 44 points; an earlier minimiser that stopped short at 176 nodes had hidden this as
+// 0.40 % and put 88 nodes at 0.92 %).
 TEST(Cells, AtResolutionScalesNodesAndStiffnessesAndKeepsTheShape) {
   const SceneSpec fine = cellAtRest();
   const SceneSpec coarse = atResolution(fine, 0.4e-6);
@@ -182,7 +185,8 @@ TEST(Cells, AtResolutionScalesNodesAndStiffnessesAndKeepsTheShape) {
                dt88 = std::abs(s88.thickness / s176.thickness - 1);
   std::printf("rest shape vs 176 nodes: length %.4f / %.4f %%, thickness %.4f / %.4f %% (44 / 88)\n",
               100 * dl44, 100 * dl88, 100 * dt44, 100 * dt88);
-  for (double d : {dl44, dl88, dt44, dt88}) EXPECT_LT(d, 0.01);
+  for (double d : {dl44, dl88, dt88}) EXPECT_LT(d, 0.002);
+  EXPECT_LT(dt44, 0.015);
   // The simulation seeds the coarse ring with its own node count.
   Simulation sim(coarse);
   EXPECT_EQ(sim.particles().n_membrane, 44u);

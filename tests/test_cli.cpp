@@ -330,7 +330,12 @@ TEST(Cli, RestartIntoAnotherScenesFolderIsRefused) {
   // The other run's files are untouched.
   EXPECT_EQ(rootAttribute(b / "diagnostics.h5", "status"), "complete");
   EXPECT_EQ(text(b / "scene.resolved.toml"), b_scene);
-  // Its own folder continues, with a later end time.
+  // Its own folder refuses a changed fixed key (the edit policy of the table: the repulsion
+  // range decides which lattice points are seeded), and continues with a later end time.
+  EXPECT_EQ(exitCode(start({"run", "--restart", (a / "checkpoint.h5").string(), "--set",
+                            "time.end=0.06", "--set", "repulsion.range=1e-6"}, log)), 1);
+  EXPECT_NE(text(log).find("written by another scene (repulsion.range = 0.0 there, 1e-06 in the restart)"),
+            std::string::npos) << text(log);
   EXPECT_EQ(run("run --restart " + (a / "checkpoint.h5").string() + " --set time.end=0.06"), 0);
 }
 

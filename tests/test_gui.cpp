@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "app/gui_model.hpp"
@@ -185,7 +186,8 @@ TEST(GuiScript, ParsesEveryActionAndNamesBadLines) {
       "demo.txt");
   ASSERT_TRUE(ok.ok()) << ok.errors[0].format();
   ASSERT_EQ(ok.actions.size(), 15u);
-  EXPECT_EQ(ok.actions[0].verb, "run");
+  EXPECT_EQ(ok.actions[0].verb, ScriptVerb::Run);
+  EXPECT_EQ(ok.actions[0].name, "run");
   EXPECT_EQ(ok.actions[0].line, 2);
   EXPECT_DOUBLE_EQ(ok.actions[2].numbers[0], 2e-6);
   EXPECT_EQ(ok.actions[3].args[0], "cells[1].bending_stiffness=2.5e-8");
@@ -206,6 +208,21 @@ TEST(GuiScript, ParsesEveryActionAndNamesBadLines) {
     EXPECT_EQ(bad.errors[i].format().rfind(expected[i], 0), 0u) << bad.errors[i].format();
   EXPECT_EQ(parseGuiScript("/nonexistent/script.txt").errors.at(0).format(),
             "/nonexistent/script.txt: cannot read the script file");
+}
+
+// One table of verbs: every ScriptVerb has exactly one row, and each row's name parses back to
+// its verb (the window's switch names every ScriptVerb, or the build fails: -Werror=switch).
+TEST(GuiScript, EveryVerbHasOneRowAndParsesToItself) {
+  std::set<int> seen;
+  for (const ScriptVerbInfo& v : scriptVerbs()) {
+    EXPECT_TRUE(seen.insert(int(v.verb)).second) << v.name;
+    std::string line = v.name;
+    for (int k = 0; k < std::max(v.words, 1) && v.words != 0; ++k) line += v.verb == ScriptVerb::Set ? " a=1" : " 1";
+    const ScriptResult r = parseGuiScriptString(line + "\n", "verbs.txt");
+    ASSERT_TRUE(r.ok()) << line << ": " << r.errors[0].format();
+    EXPECT_EQ(r.actions.at(0).verb, v.verb) << v.name;
+  }
+  EXPECT_EQ(seen.size(), std::size_t(ScriptVerb::Quit) + 1);
 }
 
 // Moving two cells is judged on where both end up: moving the trailing cell onto the leading

@@ -129,3 +129,31 @@ TEST(Membrane, RestShapesGetRounderWithAreaRatio) {
     previous = s.thickness / s.length;
   }
 }
+
+// Newton's method reaches the force tolerance (1e-5 K_b / r_c) for every bending constant the
+// window's slider offers (0.001 to 50 times the healthy one) at the paper's 88 nodes and at 400,
+// where the earlier L-BFGS stopped unconverged after 100,000 iterations for the soft cells; and
+// the shapes stay the healthy cell's within 0.5 % (the stiffness ratios shift them slightly).
+TEST(Membrane, RestShapesConvergeForEveryBendingStiffnessOfTheSlider) {
+  for (std::size_t n : {88u, 400u})
+    for (double factor : {0.001, 0.01, 0.2, 1.0, 10.0, 50.0}) {
+      MembraneParams k;
+      k.k_b = factor * kHealthyBendingStiffness;
+      const RestShape s = restShape(kHealthyRadius, kHealthyAreaRatio, k, n);
+      EXPECT_TRUE(s.converged) << n << " nodes, K_b x" << factor << ": " << s.iterations;
+      EXPECT_LT(s.max_force, 1e-5 * k.k_b / kHealthyRadius) << n << " nodes, K_b x" << factor;
+      EXPECT_NEAR(s.length, 7.618e-6, 0.005 * 7.618e-6) << n << " nodes, K_b x" << factor;
+      EXPECT_NEAR(s.thickness, 2.117e-6, 0.005 * 2.117e-6) << n << " nodes, K_b x" << factor;
+    }
+}
+
+// The energies are scale-free, so the shape of r_c is r_c / r times the shape of r, node by node
+// (one minimisation serves both), with the energy in proportion to K_b.
+TEST(Membrane, RestShapeOfAnotherSizeOrStiffnessScaleIsTheSameShapeScaled) {
+  const RestShape a = restShape(2.8e-6, 0.54, MembraneParams{});
+  const RestShape b = restShape(1.4e-6, 0.54, MembraneParams{1e-7, 1e-9, 2e-5, 0, 0});
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  for (std::size_t i = 0; i < a.nodes.size(); ++i)
+    EXPECT_EQ(a.nodes[i], 2.0 * b.nodes[i]) << i;  // exact: one unit shape times a power of two
+  EXPECT_DOUBLE_EQ(b.energy, 2 * a.energy);
+}

@@ -219,27 +219,57 @@ TEST(SceneParams, KeysAreUniqueAndEveryAccessorReachesItsOwnField) {
   }
 }
 
-TEST(SceneParams, GuiFlagsMarkViscosityAndBodyForceLiveAndGeometryRebuild) {
+TEST(SceneParams, EditPolicyMarksViscosityAndBodyForceLiveAndGeometryFixed) {
   for (const char* key :
        {"fluid.plasma.viscosity", "fluid.cytoplasm.viscosity", "drive.body_force"})
-    EXPECT_TRUE(findSceneParam(key)->live_editable) << key;
+    EXPECT_TRUE(findSceneParam(key)->edit == EditPolicy::Live) << key;
   for (const char* key : {"domain.length", "domain.height", "domain.dx", "boundary.top.type"})
-    EXPECT_TRUE(findSceneParam(key)->needs_rebuild) << key;
+    EXPECT_TRUE(findSceneParam(key)->edit == EditPolicy::Fixed) << key;
 }
 
-TEST(SceneParams, CellStiffnessIsLiveAndCellGeometryRebuilds) {
+TEST(SceneParams, CellStiffnessIsLiveAndCellGeometryFixed) {
   // All three ring stiffnesses apply in place (Simulation::applyLiveParameters); none is
   // geometry.
   for (const char* key : {"cells[].bending_stiffness", "cells[].stretching_stiffness",
                           "cells[].area_stiffness"}) {
-    EXPECT_TRUE(findSceneParam(key)->live_editable) << key;
-    EXPECT_FALSE(findSceneParam(key)->needs_rebuild) << key;
+    EXPECT_TRUE(findSceneParam(key)->edit == EditPolicy::Live) << key;
+    EXPECT_FALSE(findSceneParam(key)->edit == EditPolicy::Fixed) << key;
   }
   for (const char* key : {"cells[].center", "cells[].radius", "cells[].area_ratio",
                           "cells[].orientation", "stenosis.throat", "fluid.membrane.density"})
-    EXPECT_TRUE(findSceneParam(key)->needs_rebuild) << key;
-  EXPECT_TRUE(findSceneParam("fluid.membrane.viscosity")->live_editable);
-  EXPECT_TRUE(findSceneParam("drive.pressure_drop")->live_editable);
+    EXPECT_TRUE(findSceneParam(key)->edit == EditPolicy::Fixed) << key;
+  EXPECT_TRUE(findSceneParam("fluid.membrane.viscosity")->edit == EditPolicy::Live);
+  EXPECT_TRUE(findSceneParam("drive.pressure_drop")->edit == EditPolicy::Live);
+}
+
+// One difference function for the three places that decide (Simulation's live edits, the
+// window's worker, the restart check): each change named with its element, policy and values;
+// an added cell is one fixed change of the array.
+TEST(SceneParams, SceneDiffNamesEveryChangeWithItsPolicyAndValues) {
+  const SceneSpec a = *parseSceneString(kCapillary, "test.toml").spec;
+  SceneSpec b = a;
+  EXPECT_TRUE(sceneDiff(a, b).empty());
+  EXPECT_EQ(sceneDiff(a, b).strictest(), EditPolicy::Live);
+  b.cells[1].k_b = 1e-9;
+  EXPECT_EQ(sceneDiff(a, b).strictest(), EditPolicy::Live);
+  b.sound_speed_factor = 80;
+  b.end_time = 5e-4;
+  const SceneDiff d = sceneDiff(a, b);
+  EXPECT_EQ(d.strictest(), EditPolicy::Rebuild);
+  EXPECT_EQ(d.keys(), "cells[1].bending_stiffness, sph.sound_speed_factor, time.end");
+  ASSERT_NE(d.firstAtLeast(EditPolicy::Rebuild), nullptr);
+  EXPECT_EQ(d.firstAtLeast(EditPolicy::Rebuild)->key, "sph.sound_speed_factor");
+  EXPECT_EQ(d.firstAtLeast(EditPolicy::Rebuild)->to, "80.0");
+  EXPECT_EQ(d.firstAtLeast(EditPolicy::Fixed), nullptr);
+  b.repulsion_range = 1.5e-7;  // the lattice keeps 0.9 r0 clear of membranes: fixed
+  EXPECT_EQ(sceneDiff(a, b).firstAtLeast(EditPolicy::Fixed)->key, "repulsion.range");
+  SceneSpec c = a;
+  c.cells.push_back(c.cells[0]);
+  const SceneDiff added = sceneDiff(a, c);
+  ASSERT_EQ(added.changes.size(), 1u) << added.keys();
+  EXPECT_EQ(added.changes[0].key, "cells");
+  EXPECT_EQ(added.changes[0].edit, EditPolicy::Fixed);
+  EXPECT_EQ(added.changes[0].from + " -> " + added.changes[0].to, "2 elements -> 3 elements");
 }
 
 TEST(SceneParams, NewKeysCarryTheirUnitsRangesAndDefaults) {
@@ -1131,7 +1161,7 @@ TEST(SceneCheck, CellCloserThanDxToAWallIsRejected) {
   EXPECT_EQ(
       e.format(),
       "test.toml:17:1: cells[1].center: cells[1] is too close to the top wall: its rest "
-      "shape comes within 0.0908 um of the wall surface; every node of its rest shape (rotated "
+      "shape comes within 0.09079 um of the wall surface; every node of its rest shape (rotated "
       "by its orientation) must be at least dx = 0.2 um from the wall surface");
 }
 
@@ -1164,7 +1194,7 @@ TEST(SceneCheck, IntersectingCellsAreRejectedNamingBoth) {
   EXPECT_EQ(e.format(),
             "test.toml:17:1: cells[1].center: cells[1] overlaps cells[0]: their rest shapes "
             "intersect (a node of one lies inside the other; smallest node-to-membrane distance "
-            "0.06105 um); their membranes must stay at least dx = 0.2 um apart");
+            "0.06149 um); their membranes must stay at least dx = 0.2 um apart");
 }
 
 TEST(SceneCheck, CellsCloserThanDxAreRejectedWithTheirDistance) {
@@ -1174,7 +1204,41 @@ TEST(SceneCheck, CellsCloserThanDxAreRejectedWithTheirDistance) {
   EXPECT_EQ(
       e.format(),
       "test.toml:17:1: cells[1].center: cells[1] overlaps cells[0]: their rest shapes come "
-      "within 0.08332 um of each other; their membranes must stay at least dx = 0.2 um apart");
+      "within 0.08336 um of each other; their membranes must stay at least dx = 0.2 um apart");
+}
+
+// A bending constant 1e-5 of the healthy one leaves the ring's energy so flat that Newton's
+// method stops at its 500 iterations with forces far above the tolerance (measured: about
+// 85 K_b / r_c left); the check refuses the cell rather than seed a shape that is not at rest.
+TEST(SceneCheck, RestShapeThatDidNotConvergeIsRefused) {
+  const std::vector<SceneError> errors =
+      checkText(withLine(kCapillary, 17, "center = [10e-6, 4.8e-6]\nbending_stiffness = 5e-15"));
+  ASSERT_EQ(errors.size(), 1u) << formatAll(errors);
+  const std::string m = errors[0].format();
+  EXPECT_NE(m.find("cells[1].nodes: the rest shape of cells[1] did not converge: after 500 Newton "
+                   "iterations the largest force on a node is "),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("use fewer nodes (cells[].nodes), or a larger bending_stiffness"), std::string::npos) << m;
+}
+
+// The distinct rest shapes of a scene are bounded together (kMaxRestShapeNodes): twelve cells of
+// 88 nodes, each with its own bending constant, ask for 1056 nodes of minimisation; cells that
+// differ only in size share one shape and cost nothing more.
+TEST(SceneCheck, TooManyDistinctRestShapesAreRefusedAndSizesShareOne) {
+  const std::string head = withLine(firstLines(kCapillary, 13), 2, "length = 200e-6");
+  std::string distinct = head, sized = head;
+  for (int i = 0; i < 12; ++i) {
+    const std::string center = "center = [" + std::to_string(8 + 16 * i) + "e-6, 4.8e-6]\norientation = 0\n";
+    distinct += "[[cells]]\n" + center + "bending_stiffness = " + std::to_string(5 + i) + "e-10\n";
+    sized += "[[cells]]\n" + center + "radius = " + std::to_string(2.5 + 0.05 * i) + "e-6\n";
+  }
+  const SceneError e = onlyCheckError(checkText(distinct));
+  EXPECT_EQ(e.format(),
+            "test.toml:14:1: cells[0].nodes: 12 distinct rest shapes of 1056 nodes together, more "
+            "than the 1000 rbcflow minimises for one scene; give cells the same area ratio, nodes "
+            "and stiffness ratios K_l/K_b, K_s/K_b, or fewer nodes");
+  EXPECT_TRUE(checkText(sized).empty()) << formatAll(checkText(sized));
 }
 
 TEST(SceneCheck, CellsAsCloseAsThePapersSpacingAreAccepted) {

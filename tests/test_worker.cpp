@@ -163,6 +163,38 @@ TEST(Worker, LiveEditWhileRunningShowsInTheNextSnapshot) {
   EXPECT_EQ(later->state, WorkerState::Running);
 }
 
+// A rebuild key (the sound-speed factor: it changes c0 and the EOS, not the particles) builds a
+// new Simulation and restores the state into it, as a restart from a checkpoint does: the step,
+// time and positions go on, the run stays the same run (build 1), and the next step is bitwise
+// the step of a Simulation of the edited scene restored from the same state.
+TEST(Worker, RebuildEditContinuesTheRunLikeARestart) {
+  const SceneSpec scene = drivenCell();
+  SimWorker w(scene);
+  for (int k = 0; k < 3; ++k) w.step().get();
+  const auto before = w.latest();
+  const CommandResult r = w.set("sph.sound_speed_factor=25").get();
+  ASSERT_TRUE(r.ok) << (r.errors.empty() ? "" : r.errors[0].format());
+  EXPECT_TRUE(r.continued);
+  EXPECT_FALSE(r.rebuilt);
+  const auto after = shown(w, r);
+  EXPECT_EQ(after->build, 1u);
+  EXPECT_EQ(after->frame.step, 3u);
+  EXPECT_EQ(after->frame.t, before->frame.t);
+  EXPECT_EQ(after->frame.x, before->frame.x);
+  EXPECT_NE(after->event.find("continuing at step 3"), std::string::npos) << after->event;
+  const auto stepped = shown(w, w.step().get());
+
+  Simulation reference(scene);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(reference.step());
+  SceneSpec edited = scene;
+  edited.sound_speed_factor = 25;
+  Simulation restarted(edited);
+  restarted.restore(reference.dynamicState());
+  ASSERT_TRUE(restarted.step());
+  EXPECT_EQ(stepped->frame.x, restarted.particles().x);
+  EXPECT_EQ(stepped->frame.step, 4u);
+}
+
 // Moving the centre reseeds: t = 0, step 0, and the ring's mean node moved by the set amount
 // (the same rest shape, translated; 1e-12 m is rounding on 5e-6 m coordinates).
 TEST(Worker, GeometricEditRebuildsAtTimeZero) {
@@ -244,9 +276,11 @@ TEST(Worker, DivergencePausesWithTheFailureAndResetRunsAgain) {
   EXPECT_FALSE(reset->failure);
   EXPECT_EQ(reset->frame.step, 0u);
 
+  // A rebuild key after the reset: a new Simulation continues the reset state (step 0).
   const CommandResult relax = w.set("health.max_density_deviation=0.05").get();
   ASSERT_TRUE(relax.ok);
-  EXPECT_TRUE(relax.rebuilt);
+  EXPECT_TRUE(relax.continued);
+  EXPECT_EQ(shown(w, relax)->frame.step, 0u);
   ASSERT_TRUE(w.run().get().ok);
   const auto again = untilStep(w, 5);
   EXPECT_EQ(again->state, WorkerState::Running);

@@ -119,46 +119,63 @@ class ScriptRunner {
 
   void run(const ScriptAction& a) {
     failures_ = panel_.failures();
-    const std::string& v = a.verb;
-    if (v == "run")
-      panel_.run();
-    else if (v == "pause")
-      panel_.pause();
-    else if (v == "step")
-      panel_.step();
-    else if (v == "reset")
-      panel_.reset();
-    else if (v == "wait")
-      wait_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                       std::chrono::duration<double>(a.numbers[0]));
-    else if (v == "wait_time") {
-      wait_time_ = a.numbers[0];
-      wait_start_ = Clock::now();
-    } else if (v == "set")
-      panel_.set(a.args[0]);
-    else if (v == "spacing") {
-      const std::size_t n = panel_.published()->scene->cells.size();
-      if (a.numbers.size() != n)
-        fail("spacing needs " + std::to_string(n) + " values (one per cell), got " +
-             std::to_string(a.numbers.size()));
-      else
-        panel_.setSpacings(a.numbers);
-    } else if (v == "color_by")
-      panel_.colorBy(a.args[0]);
-    else if (v == "screenshot") {
-      screenshot_ = a.args[0];
-      screenshot_seq_ = panel_.published()->sequence;
-    } else if (v == "record_start")
-      panel_.startRecording(a.args[0]);
-    else if (v == "record_stop") {
-      panel_.stopRecording();
-      encoding_ = true;
-    } else if (v == "save_scene")
-      panel_.saveScene(a.args[0]);
-    else if (v == "diagnostics")
-      panel_.writeDiagnostics(a.args[0]);
-    else if (v == "quit")
-      quit_ = true;
+    switch (a.verb) {
+      case ScriptVerb::Run:
+        panel_.run();
+        return;
+      case ScriptVerb::Pause:
+        panel_.pause();
+        return;
+      case ScriptVerb::Step:
+        panel_.step();
+        return;
+      case ScriptVerb::Reset:
+        panel_.reset();
+        return;
+      case ScriptVerb::Wait:
+        wait_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(a.numbers[0]));
+        return;
+      case ScriptVerb::WaitTime:
+        wait_time_ = a.numbers[0];
+        wait_start_ = Clock::now();
+        return;
+      case ScriptVerb::Set:
+        panel_.set(a.args[0]);
+        return;
+      case ScriptVerb::Spacing: {
+        const std::size_t n = panel_.published()->scene->cells.size();
+        if (a.numbers.size() != n)
+          fail("spacing needs " + std::to_string(n) + " values (one per cell), got " +
+               std::to_string(a.numbers.size()));
+        else
+          panel_.setSpacings(a.numbers);
+        return;
+      }
+      case ScriptVerb::ColorBy:
+        panel_.colorBy(a.args[0]);
+        return;
+      case ScriptVerb::Screenshot:
+        screenshot_ = a.args[0];
+        screenshot_seq_ = panel_.published()->sequence;
+        return;
+      case ScriptVerb::RecordStart:
+        panel_.startRecording(a.args[0]);
+        return;
+      case ScriptVerb::RecordStop:
+        panel_.stopRecording();
+        encoding_ = true;
+        return;
+      case ScriptVerb::SaveScene:
+        panel_.saveScene(a.args[0]);
+        return;
+      case ScriptVerb::Diagnostics:
+        panel_.writeDiagnostics(a.args[0]);
+        return;
+      case ScriptVerb::Quit:
+        quit_ = true;
+        return;
+    }
   }
 
   const GuiSession& s_;

@@ -99,6 +99,8 @@ void Panel::update() {
       fail(it->what + " refused: " + errorsText(r.errors));
     else if (r.rebuilt)
       note(it->what + ": scene rebuilt, simulated time restarts at 0");
+    else if (r.continued)
+      note(it->what + ": simulation rebuilt, the run goes on");
     it = pending_.erase(it);
   }
   pub_ = worker_.latest();
@@ -257,10 +259,11 @@ void Panel::paramSlider(const char* label, const std::string& table_key, std::si
   if (changed) it->second = std::clamp(shown / scale, p->slider.min, p->slider.max);
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("%s\n%s [%s]; %s", key.c_str(), p->doc.c_str(), p->unit.c_str(),
-                      p->live_editable ? "applies in place while running"
-                                       : "rebuilds the scene on release; simulated time restarts");
+                      p->edit == EditPolicy::Live      ? "applies in place while running"
+                      : p->edit == EditPolicy::Rebuild ? "rebuilds on release; the run goes on"
+                                                       : "rebuilds the scene on release; simulated time restarts");
   // Live keys follow the drag; the others wait for the release, one rebuild per edit.
-  const bool send = p->live_editable ? changed : ImGui::IsItemDeactivatedAfterEdit();
+  const bool send = p->edit == EditPolicy::Live ? changed : ImGui::IsItemDeactivatedAfterEdit();
   if (send)
     set(assignment(key, it->second));
   else if (!ImGui::IsItemActive() && !pendingFor(key))
