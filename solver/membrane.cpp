@@ -139,8 +139,9 @@ Dofs areaGradient(const Dofs& q) {
 // from central differences of bendForces; the area penalty adds (K_s ds / s_e) times the
 // (constant) Hessian of S. With `convex`, a positive semi-definite model instead (projected
 // Newton): each spring's and each bending node's Hessian with its negative eigenvalues set to
-// zero, and the area penalty by its Gauss-Newton part u u^T alone.
-Eigen::SparseMatrix<double> hessian(const Dofs& q, const MembraneParams& p, bool convex) {
+// zero, and the area penalty by its Gauss-Newton part u u^T alone. As triplets, with the same
+// pattern either way (BorderedSolver analyses it once).
+std::vector<Eigen::Triplet<double>> hessian(const Dofs& q, const MembraneParams& p, bool convex) {
   const Eigen::Index n = q.size() / 2;
   const Vec2* x = reinterpret_cast<const Vec2*>(q.data());
   const double eps = 1e-6 * p.l0;
@@ -192,8 +193,9 @@ Eigen::SparseMatrix<double> hessian(const Dofs& q, const MembraneParams& p, bool
         for (int r = 0; r < 2; ++r)
           for (int c = 0; c < 2; ++c) t.emplace_back(2 * bn[u] + r, 2 * bn[v] + c, hp(2 * u + r, 2 * v + c));
   }
-  if (!convex) {
-    const double area_scale = p.k_s * (ringArea(x, std::size_t(n)) - p.s_e) / (p.s_e * p.s_e);
+  {
+    const double area_scale =
+        convex ? 0.0 : p.k_s * (ringArea(x, std::size_t(n)) - p.s_e) / (p.s_e * p.s_e);
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Index ip = (i + 1) % n;
       t.emplace_back(2 * i, 2 * ip + 1, 0.5 * area_scale);
@@ -202,40 +204,73 @@ Eigen::SparseMatrix<double> hessian(const Dofs& q, const MembraneParams& p, bool
       t.emplace_back(2 * ip, 2 * i + 1, -0.5 * area_scale);
     }
   }
-  Eigen::SparseMatrix<double> h(q.size(), q.size());
-  h.setFromTriplets(t.begin(), t.end());
-  return h;
+  return t;
 }
 
-// The damped Newton step d solving (H + lambda I + u u^T) d = -g, or an empty vector when that
-// matrix is not positive definite (or singular). The rank-one term goes in as a border,
+// Damped Newton steps d solving (H + lambda I + u u^T) d = -g for one Hessian H and any
+// damping lambda; a step is empty when that matrix is not positive definite (or singular). The
+// rank-one term goes in as a border,
 //   [H + lambda I, u; u^T, -1] [d; z] = [-g; 0],
 // which stays sparse; by Sylvester's law of inertia the bordered matrix has exactly one negative
-// pivot when H + lambda I + u u^T is positive definite.
-Dofs dampedStep(const Eigen::SparseMatrix<double>& h, const Dofs& u, const Dofs& g, double lambda) {
-  const Eigen::Index m = h.rows();
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(std::size_t(h.nonZeros() + 3 * m + 1));
-  for (Eigen::Index k = 0; k < h.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(h, k); it; ++it)
-      t.emplace_back(it.row(), it.col(), it.value());
-  for (Eigen::Index i = 0; i < m; ++i) {
-    t.emplace_back(i, i, lambda);
-    t.emplace_back(i, m, u[i]);
-    t.emplace_back(m, i, u[i]);
+// pivot when H + lambda I + u u^T is positive definite. Every Hessian of one ring comes as the
+// same triplets in the same order, so the pattern, each triplet's place in it and the
+// fill-reducing ordering are computed once.
+class BorderedSolver {
+ public:
+  void setHessian(std::vector<Eigen::Triplet<double>> t, const Dofs& u) {
+    const Eigen::Index m = u.size();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      t.emplace_back(i, i, 0.0);  // the damping's place on the diagonal
+      t.emplace_back(i, m, u[i]);
+      t.emplace_back(m, i, u[i]);
+    }
+    t.emplace_back(m, m, -1.0);
+    if (!analysed_) {
+      // The pattern, each triplet's place in it, and its ordering, once.
+      k_.resize(m + 1, m + 1);
+      k_.setFromTriplets(t.begin(), t.end());
+      for (const Eigen::Triplet<double>& e : t)
+        slot_.push_back(&k_.coeffRef(e.row(), e.col()) - k_.valuePtr());
+      for (Eigen::Index i = 0; i < m; ++i) diagonal_.push_back(&k_.coeffRef(i, i) - k_.valuePtr());
+      ldlt_.analyzePattern(k_);
+      analysed_ = true;
+    }
+    double* v = k_.valuePtr();
+    std::fill(v, v + k_.nonZeros(), 0.0);
+    for (std::size_t e = 0; e < t.size(); ++e) v[slot_[e]] += t[e].value();
+    undamped_.resize(diagonal_.size());
+    for (std::size_t i = 0; i < diagonal_.size(); ++i) undamped_[i] = v[diagonal_[i]];
   }
-  t.emplace_back(m, m, -1.0);
-  Eigen::SparseMatrix<double> k(m + 1, m + 1);
-  k.setFromTriplets(t.begin(), t.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(k);
-  if (ldlt.info() != Eigen::Success) return {};
-  if ((ldlt.vectorD().array() < 0).count() != 1 || (ldlt.vectorD().array() == 0).any()) return {};
-  Dofs rhs = Dofs::Zero(m + 1);
-  rhs.head(m) = -g;
-  const Dofs d = ldlt.solve(rhs).head(m);
-  if (!d.allFinite()) return {};
-  return d;
-}
+
+  Dofs step(const Dofs& g, double lambda) {
+    double* v = k_.valuePtr();
+    for (std::size_t i = 0; i < diagonal_.size(); ++i) v[diagonal_[i]] = undamped_[i] + lambda;
+    ldlt_.factorize(k_);
+    if (ldlt_.info() != Eigen::Success) return {};
+    const Dofs pivots = ldlt_.vectorD();
+    if ((pivots.array() < 0).count() != 1 || (pivots.array() == 0).any()) return {};
+    Dofs rhs = Dofs::Zero(g.size() + 1);
+    rhs.head(g.size()) = -g;
+    const Dofs d = ldlt_.solve(rhs).head(g.size());
+    if (!d.allFinite()) return {};
+    return d;
+  }
+
+  // The largest diagonal entry of H (the scale of the damping).
+  double largestDiagonal() const {
+    double s = 0;
+    for (double v : undamped_) s = std::max(s, std::abs(v));
+    return s;
+  }
+
+ private:
+  Eigen::SparseMatrix<double> k_;
+  std::vector<std::ptrdiff_t> slot_;      // each triplet's value in k_ (same order every time)
+  std::vector<std::ptrdiff_t> diagonal_;  // the diagonal of H in k_
+  std::vector<double> undamped_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
+  bool analysed_ = false;
+};
 
 
 // Newton's method on the total ring energy (paper Eqs. 1-3), from the circle slightly flattened
@@ -264,6 +299,7 @@ RestShape unitRestShape(double area_ratio, MembraneParams p, std::size_t n) {
   Dofs g, g_new;
   double E = energyAndGradient(q, p, g);
   RestShape out;
+  BorderedSolver solver;
   int it = 0;
   for (; it < kMaxIterations; ++it) {
     const double gmax = g.lpNorm<Eigen::Infinity>();
@@ -272,13 +308,13 @@ RestShape unitRestShape(double area_ratio, MembraneParams p, std::size_t n) {
       break;
     }
     const Dofs u = (std::sqrt(p.k_s) / p.s_e) * areaGradient(q);
-    const Eigen::SparseMatrix<double> exact = hessian(q, p, false);
-    double scale = u.squaredNorm() / double(u.size());
-    for (Eigen::Index i = 0; i < exact.rows(); ++i) scale = std::max(scale, std::abs(exact.coeff(i, i)));
+    solver.setHessian(hessian(q, p, false), u);
+    const double scale = std::max(u.squaredNorm() / double(u.size()), solver.largestDiagonal());
     // Accept q + step d at the first step length of `steps` that satisfies Armijo's condition.
     auto lineSearch = [&](const Dofs& d, int steps) {
+      if (d.size() == 0) return false;
       const double slope = g.dot(d);
-      if (d.size() == 0 || !(slope < 0)) return false;
+      if (!(slope < 0)) return false;
       double step = 1;
       for (int k = 0; k < steps; ++k, step *= 0.5) {
         const Dofs q_new = q + step * d;
@@ -296,11 +332,11 @@ RestShape unitRestShape(double area_ratio, MembraneParams p, std::size_t n) {
     // is positive definite and the full step lowers the energy: quadratic convergence near the
     // minimum. Else the convex model's step with a backtracking line search, damped further until
     // some step length lowers the energy.
-    bool taken = lineSearch(dampedStep(exact, u, g, 1e-10 * scale), 1);
+    bool taken = lineSearch(solver.step(g, 1e-10 * scale), 1);
     if (!taken) {
-      const Eigen::SparseMatrix<double> convex = hessian(q, p, true);
+      solver.setHessian(hessian(q, p, true), u);
       for (double lambda = 1e-12 * scale; !taken && lambda < 1e8 * scale; lambda *= 10)
-        taken = lineSearch(dampedStep(convex, u, g, lambda), 34);
+        taken = lineSearch(solver.step(g, lambda), 34);
     }
     if (!taken) {
       // No step lowers the energy: the minimum to round-off, if the forces are at their floor.
