@@ -2,3 +2,4 @@
 find_package(benchmark REQUIRED)
 add_executable(rbcflow_microbench bench_step.cpp)
 target_link_libraries(rbcflow_microbench PRIVATE rbcflow_solver benchmark::benchmark)
+target_compile_definitions(rbcflow_microbench PRIVATE RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

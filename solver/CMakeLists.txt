@@ -13,6 +13,14 @@ add_library(rbcflow_solver
   scene_write.cpp
   series_index.cpp
   simulation.cpp
+  scene_build.cpp
+  stage_density.cpp
+  stage_walls.cpp
+  stage_forces.cpp
+  stage_membrane.cpp
+  stage_repulsion.cpp
+  stage_health.cpp
+  sim_diagnostics.cpp
   snapshot.cpp
   study.cpp
   validation.cpp

@@ -29,6 +29,17 @@ double ringPerimeter(const Vec2* x, std::size_t n) {
   return l;
 }
 
+bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2 &a = poly[i], &b = poly[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) &&
+        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x())
+      in = !in;
+  }
+  return in;
+}
+
 MembraneEnergy ringEnergy(const Vec2* x, std::size_t n, const MembraneParams& p) {
   MembraneEnergy e;
   for (std::size_t i = 0; i < n; ++i) {

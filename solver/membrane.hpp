@@ -41,6 +41,9 @@ struct MembraneForces {
 double ringArea(const Vec2* x, std::size_t n);
 double ringPerimeter(const Vec2* x, std::size_t n);
 
+// Whether q lies inside the closed polygon `poly`, by the crossing rule.
+bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q);
+
 // Energies of the ring x[0..n) (nodes in counter-clockwise order).
 MembraneEnergy ringEnergy(const Vec2* x, std::size_t n, const MembraneParams& p);
 

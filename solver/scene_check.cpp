@@ -289,19 +289,6 @@ double wallDistance(const SceneSpec& s, const Vec2& p, bool top) {
   return best;
 }
 
-// Whether p lies inside the closed polygon (crossing number).
-bool insidePolygon(const Vec2& p, const std::vector<Vec2>& poly) {
-  bool inside = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vec2& a = poly[i];
-    const Vec2& b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x()))
-      inside = !inside;
-  }
-  return inside;
-}
-
 // Distance from p to the boundary of the closed polygon.
 double polygonDistance(const Vec2& p, const std::vector<Vec2>& poly) {
   double best = std::numeric_limits<double>::infinity();
@@ -413,11 +400,11 @@ void checkCellPair(Report& r, const SceneSpec& s, std::size_t i, std::size_t j, 
       for (Vec2& x : moved) x += shift;
       for (const Vec2& x : a.nodes) {
         nearest = std::min(nearest, polygonDistance(x, moved));
-        intersect = intersect || insidePolygon(x, moved);
+        intersect = intersect || insidePolygon(moved, x);
       }
       for (const Vec2& x : moved) {
         nearest = std::min(nearest, polygonDistance(x, a.nodes));
-        intersect = intersect || insidePolygon(x, a.nodes);
+        intersect = intersect || insidePolygon(a.nodes, x);
       }
     }
   if (!intersect && nearest >= s.dx) return;

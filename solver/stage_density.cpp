@@ -1,0 +1,132 @@
+// Stage: density summation, pressure, the viscous normalisation and the shifting gradient.
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include "solver/eos.hpp"
+
+#include "solver/simulation_stages.hpp"
+
+namespace rbcflow {
+
+// Number-density summation rho_i = m_i sum_j W_ij (Hu & Adams form; includes i itself and the
+// walls), the Tait pressure, and the normalisation kappa_i of the Morris viscous sum:
+// kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
+// lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i. Also the concentration
+// gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
+// neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
+// the lattice rows must merge and split, across a stenosis' constriction and a support either
+// side of it, and not within two supports of a cell's bounding box: next to a membrane the gap
+// the repulsion keeps open is part of the equilibrium, and shifting the fluid that sees it
+// pushes that fluid into the membrane.
+void Simulation::densityStage() {
+  constexpr std::size_t B = NeighborList::kBlock;
+  const std::size_t nf = p_.n_fluid;
+  const double ih2 = kernel_.inv_h * kernel_.inv_h;
+  const float e2 = static_cast<float>(eta2_ * ih2);
+  const bool correct = spec_.viscous_correction;
+  const std::uint32_t* nbr = nl_.nbr().data();
+  const std::uint32_t* bp = nl_.blockPairs().data();
+  const double* X = p_.x.data()->data();
+  // The kernel factors of every fluid pair are kept for the force stage (same positions), in
+  // single precision like the kernel terms themselves (cubicSplineTerms).
+  if (pair_f_.size() != nl_.blockPairs().size()) {
+    pair_f_ = std::vector<float>(nl_.blockPairs().size());  // exact size, see NeighborList
+    pair_g_ = std::vector<float>(nl_.blockPairs().size());
+  }
+  float* PF = pair_f_.data();
+  float* PG = pair_g_.data();
+  grad_c_.resize(nf);
+  const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
+  const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
+                                 ? 0.5 * spec_.stenosis_length + d_.support
+                                 : -1.0;
+  // Bounding boxes of the cells (unwrapped around their first node), widened by two supports.
+  std::vector<std::pair<Vec2, Vec2>> cell_boxes;
+  if (shift_reach > 0)
+    for (const Cell& c : cells_) {
+      const std::vector<Vec2> u = unwrappedNodes(c);
+      Vec2 lo = u[0], hi = u[0];
+      for (const Vec2& q : u) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      const Vec2 margin = Vec2::Constant(2 * d_.support);
+      cell_boxes.emplace_back(lo - margin, hi + margin);
+    }
+  auto nearCell = [&](const Vec2& x) {
+    for (const auto& [lo, hi] : cell_boxes) {
+      const Vec2 q = lo + box_.separation(x, lo);
+      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) return true;
+    }
+    return false;
+  };
+  const MinImage mi(box_);
+  // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
+  // channels pay nothing for them.
+  auto blocks = [&](auto shift_tag) {
+    constexpr bool kShift = decltype(shift_tag)::value;
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
+      // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
+      // gcx, gcy: the shifting gradient's sum.
+      alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
+      alignas(64) double gcx[B] = {}, gcy[B] = {};
+      for (std::size_t l = 0; l < B; ++l) {
+        const std::size_t i = std::min(b * B + l, nf - 1);
+        xi[l] = X[2 * i];
+        yi[l] = X[2 * i + 1];
+        sum_w[l] = 2.0 / 3.0;
+        sum_gr2[l] = 0;
+      }
+      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
+      for (std::size_t r = 0; r < rows; ++r) {
+#pragma omp simd
+        for (std::size_t l = 0; l < B; ++l) {
+          const std::size_t k = base + r * B + l;
+          const std::uint32_t j = bp[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          float w, f, g;
+          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
+          PF[k] = f;
+          PG[k] = g;
+          // Padding rows list i itself; a product, since GCC does not vectorise a select here.
+          sum_w[l] += w * (r2 > 0 ? 1.0f : 0.0f);
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+          }
+        }
+      }
+      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
+        const std::size_t i = b * B + l;
+        // Wall neighbours.
+        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+          const std::uint32_t j = nbr[k];
+          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
+          const double r2 = dx * dx + dy * dy;
+          float w, f, g;
+          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
+          sum_w[l] += w;
+          sum_gr2[l] += g * r2;
+          if constexpr (kShift) {
+            gcx[l] += f * dx;
+            gcy[l] += f * dy;
+          }
+        }
+        const double u = mi.x(xi[l] - spec_.stenosis_center);
+        const bool shifted = kShift && std::abs(u) < shift_reach && !nearCell(p_.x[i]);
+        grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
+        const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
+        p_.rho[i] = p_.mass[i] * sw;
+        p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
+        p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
+      }
+    }
+  };
+  if (shift_reach > 0) blocks(std::true_type{});
+  else blocks(std::false_type{});
+}
+
+}  // namespace rbcflow

@@ -1,0 +1,41 @@
+// Stage: the membrane ring forces (paper Eqs. 1-4).
+#include "solver/simulation.hpp"
+
+#include "solver/membrane.hpp"
+
+#include "solver/simulation_stages.hpp"
+
+namespace rbcflow {
+
+// Membrane positions of one cell made continuous across periodic boundaries (node 0 as it is).
+std::vector<Vec2> Simulation::unwrappedNodes(const Cell& c) const {
+  std::vector<Vec2> u(c.count);
+  u[0] = p_.x[c.first];
+  for (std::size_t k = 1; k < c.count; ++k)
+    u[k] = u[k - 1] + box_.separation(p_.x[c.first + k], p_.x[c.first + k - 1]);
+  return u;
+}
+
+// Ring forces of every cell (paper Eqs. 1-4) as accelerations F/m of its nodes. A bending angle
+// approaching pi, where tan^2(theta/2) diverges, stops the run as a failure of that cell.
+void Simulation::membraneStage() {
+  std::vector<MembraneForces> result(cells_.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    Cell& cell = cells_[c];
+    const std::vector<Vec2> u = unwrappedNodes(cell);
+    std::vector<Vec2> f(cell.count, Vec2::Zero());
+    result[c] = ringForces(u.data(), cell.count, cell.params, f.data());
+    cell.energy = result[c].energy;
+    for (std::size_t k = 0; k < cell.count; ++k) p_.a[cell.first + k] += f[k] / p_.mass[cell.first + k];
+  }
+  for (std::size_t c = 0; c < cells_.size() && !failure_; ++c)
+    if (result[c].min_one_plus_cos < kMinOnePlusCos) {
+      const std::size_t i = cells_[c].first + result[c].sharpest_node;
+      failure_ = describe(i, "bending angle approaching pi (tan^2(theta/2) diverges) in cell " +
+                                 std::to_string(c) + " at node " +
+                                 std::to_string(result[c].sharpest_node));
+    }
+}
+
+}  // namespace rbcflow

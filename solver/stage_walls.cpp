@@ -1,0 +1,71 @@
+// Stage: wall pressure; and the wall geometry the other stages read.
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/eos.hpp"
+
+#include "solver/simulation_stages.hpp"
+
+namespace rbcflow {
+
+// Wall pressure as the kernel-weighted average of the neighbouring fluid pressure (Adami et al.
+// 2012 without the hydrostatic term: our body forces drive the flow, they are not balanced by a
+// pressure gradient). The wall density follows from the inverse Tait law.
+void Simulation::wallPressureStage() {
+  const std::size_t nf = p_.n_fluid, n = p_.size();
+  const double s2 = d_.support * d_.support;
+  const auto& nbr = nl_.nbr();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = nf; i < n; ++i) {
+    const Vec2 xi = p_.x[i];
+    double sum_w = 0, sum_pw = 0;
+    for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const double r2 = box_.separation(xi, p_.x[j]).squaredNorm();
+      if (r2 >= s2) continue;
+      const double w = kernel_.w(std::sqrt(r2));
+      sum_w += w;
+      sum_pw += p_.p[j] * w;
+    }
+    p_.p[i] = sum_w > 0 ? sum_pw / sum_w : 0.0;
+    p_.rho[i] = taitDensity(p_.p[i], p_.rho0[i], p_.eos_b[i]);
+  }
+}
+
+// Distance of particle i from the surface of wall `side`, floored at half a spacing (where the
+// first fluid row starts) so the extrapolated wall velocity stays bounded.
+double Simulation::wallDistance(std::size_t i, int side) const {
+  return std::max(signedWallDistance(p_.x[i], side), 0.5 * spec_.dx);
+}
+
+// The constriction of the scene's walls at x (derived.hpp).
+double Simulation::wallRise(double x) const { return rbcflow::wallRise(spec_, x); }
+
+// Distance of a point in front of wall `side` from its surface (negative behind it). For a
+// constricted wall the vertical gap is scaled by the cosine of the wall's slope.
+double Simulation::signedWallDistance(const Vec2& x, int side) const {
+  switch (side) {
+    case kLeft: return x.x();
+    case kRight: return spec_.length - x.x();
+    default: break;
+  }
+  const double rise = wallRise(x.x());
+  const double gap = side == kBottom ? x.y() - rise : spec_.height - rise - x.y();
+  if (spec_.stenosis_throat <= 0) return gap;
+  const double e = 1e-3 * spec_.dx;
+  const double slope = (wallRise(x.x() + e) - wallRise(x.x() - e)) / (2 * e);
+  return gap / std::sqrt(1 + slope * slope);
+}
+
+// True when x is more than half a spacing inside a wall (past the first wall layer).
+bool Simulation::insideWall(const Vec2& x) const {
+  const double tol = -0.5 * spec_.dx;
+  if (!box_.periodic[0] && (signedWallDistance(x, kLeft) < tol || signedWallDistance(x, kRight) < tol))
+    return true;
+  return !box_.periodic[1] &&
+         (signedWallDistance(x, kBottom) < tol || signedWallDistance(x, kTop) < tol);
+}
+
+}  // namespace rbcflow
