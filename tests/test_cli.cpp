@@ -94,6 +94,26 @@ TEST(Cli, RunWritesResolvedSceneAndDiagnosticsAndExitsZero) {
   EXPECT_EQ(run("check " + (out / "scene.resolved.toml").string()), 0);
 }
 
+// check names every step limit at rest, not only the binding one: in the default scene the
+// membrane (2.963e-9 s) and acoustic (2.965e-9 s) limits are within 0.1 % of each other, the
+// viscous one 2.5 times above (model values: 0.5 sqrt(m l0^2 / K_l), 0.35 h / (c0 + U),
+// 0.125 h^2 rho / mu).
+TEST(Cli, CheckPrintsEveryStepLimit) {
+  const fs::path log = scratch("check_limits") / "log";
+  fs::create_directories(log.parent_path());
+  auto check = [&](const std::string& scene) {
+    const int status = std::system((kBin + " check " + kScenes + scene + " > " + log.string()).c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(check("capillary_two_cells.toml"), 0);
+  EXPECT_NE(text(log).find("  dt limits at rest [s]: acoustic 2.965e-09, viscous 7.38e-09, "
+                           "body_force 1.732e-07, membrane 2.963e-09\n"),
+            std::string::npos)
+      << text(log);
+  EXPECT_EQ(check("stenosis_two_cells.toml"), 0);
+  EXPECT_NE(text(log).find("membrane 2.963e-09; time.dt = 1e-09 fixed"), std::string::npos) << text(log);
+}
+
 TEST(Cli, BadSceneExitsTwoBeforeWritingAnything) {
   const fs::path out = scratch("bad");
   EXPECT_EQ(run("run " + kScenes + "couette.toml --set domain.dx=-1 --out " + out.string()), 2);
