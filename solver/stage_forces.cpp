@@ -10,6 +10,21 @@
 
 namespace rbcflow {
 
+// The pair law of paper Eq. 5: one neighbour's share of particle i's sums, as coefficients.
+// The pressure share is -pressureShare(..) r_ij, the viscous share viscousShare(..) (v_i - v_j)
+// / rho_i, with P = p / rho^2, V = m / rho, and F, G the pressure and viscous kernel factors
+// (grad_i W_ij = F r_ij; G = r_ij . grad_i W_ij / (r_ij^2 + eta^2)). The vector loops of
+// forceStage (in kernel units, F and G from the density stage) and the per-particle reference
+// pairAccel (in SI units) both evaluate these, so that they cannot drift apart.
+template <class T>
+inline T pressureShare(T m_j, T P_i, T P_j, T F) {
+  return m_j * (P_i + P_j) * F;
+}
+template <class T>
+inline T viscousShare(T V_j, T mu_i, T mu_j, T kappa_i, T kappa_j, T G) {
+  return V_j * (mu_i + mu_j) * T(0.5) * (kappa_i + kappa_j) * G;
+}
+
 // Momentum (paper Eq. 5, corrected as in model.md §2):
 //   dv_i/dt = - sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij
 //             + sum_j m_j (mu_i + mu_j) G_ij kappa_ij / (rho_i rho_j) v_ij + f_i,
@@ -25,14 +40,15 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
   const Vec2& vi = v_eval_[i];
   PairAccel out;
   // Symmetric pressure term.
-  out.pressure = -mj * (p_.p[i] / (rhoi * rhoi) + p_.p[j] / (rhoj * rhoj)) * f * d;
-  // Morris viscous term, with the mirrored velocity for wall neighbours.
+  out.pressure = -pressureShare(mj, p_.p[i] / (rhoi * rhoi), p_.p[j] / (rhoj * rhoj), f) * d;
+  // Morris viscous term, with the mirrored velocity, i's viscosity and i's normalisation for wall
+  // neighbours.
   Vec2 vj;
-  double muj, kappa;
+  double muj, kappaj;
   if (j < nf) {
     vj = v_eval_[j];
     muj = p_.mu[j];
-    kappa = 0.5 * (p_.kappa[i] + p_.kappa[j]);
+    kappaj = p_.kappa[j];
   } else {
     const std::size_t w = j - nf;
     const int side = p_.wall_side[w];
@@ -43,10 +59,10 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
     const double ratio = std::min(p_.wall_depth[w] / wallDistance(i, side), 3.0);
     vj = vw - ratio * (vi - vw);
     muj = p_.mu[i];
-    kappa = p_.kappa[i];
+    kappaj = p_.kappa[i];
   }
   const double g = r2 * kernel_.gradFactor(r) / (r2 + eta2_);
-  out.viscous = (mj * (p_.mu[i] + muj) * g * kappa / (rhoi * rhoj)) * (vi - vj);
+  out.viscous = (viscousShare(mj / rhoj, p_.mu[i], muj, p_.kappa[i], kappaj, g) / rhoi) * (vi - vj);
   return out;
 }
 
@@ -106,11 +122,11 @@ void Simulation::forceStage() {
           const PairSource& sj = S[bp[k]];
           const double dx = mi.x(xi[l] - sj.x), dy = mi.y(yi[l] - sj.y);
           // Symmetric pressure term.
-          const double cp = sj.mass * (pri[l] + sj.pr) * PF[k];
+          const double cp = pressureShare(sj.mass, pri[l], sj.pr, double(PF[k]));
           apx[l] -= cp * dx;
           apy[l] -= cp * dy;
           // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
-          const double cv = sj.vol * (mui[l] + sj.mu) * 0.5 * (ki[l] + sj.kappa) * PG[k];
+          const double cv = viscousShare(sj.vol, mui[l], sj.mu, ki[l], sj.kappa, double(PG[k]));
           avx[l] += cv * (vxi[l] - sj.vx);
           avy[l] += cv * (vyi[l] - sj.vy);
           if constexpr (kTransport) {
@@ -142,11 +158,12 @@ void Simulation::forceStage() {
           }
           const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
           const Vec2& vw = wall_velocity_[side];
-          const double cp = sj.mass * (pri[l] + sj.pr) * f;
+          const double cp = pressureShare(sj.mass, pri[l], sj.pr, f);
           apx[l] -= cp * dx;
           apy[l] -= cp * dy;
-          // v_i - v_j = (1 + ratio) (v_i - v_w).
-          const double cv = sj.vol * 2.0 * mui[l] * ki[l] * g * (1.0 + ratio);
+          // v_i - v_j = (1 + ratio) (v_i - v_w). (The factors 2 and 0.5 of i's own viscosity and
+          // normalisation taken twice are exact, so this is bitwise the earlier 2 mu_i kappa_i.)
+          const double cv = viscousShare(sj.vol, mui[l], mui[l], ki[l], ki[l], g) * (1.0 + ratio);
           avx[l] += cv * (vxi[l] - vw.x());
           avy[l] += cv * (vyi[l] - vw.y());
           if constexpr (kTransport) {
