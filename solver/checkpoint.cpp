@@ -296,14 +296,16 @@ void restoreCheckpoint(Simulation& sim, const Checkpoint& c, const std::string& 
   // Positions inside the domain and its wall layers (walls lie up to wall_layers dx outside it).
   const SceneSpec& spec = sim.spec();
   const double margin = (sim.derived().wall_layers + 2) * spec.dx;
-  for (std::size_t i = 0; i < c.state.x.size(); ++i) {
-    const Vec2& x = c.state.x[i];
-    if (x.x() < -margin || x.x() > spec.length + margin || x.y() < -margin ||
-        x.y() > spec.height + margin)
-      throw std::runtime_error(path + ": dataset 'position': particle " + std::to_string(i) +
-                               " at (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) +
-                               ") m lies outside the domain");
-  }
+  // So do the positions of the last neighbour-list build, from which restore() rebuilds the lists.
+  for (const auto& [name, positions] : {std::pair{"position", &c.state.x}, std::pair{"x_at_build", &c.state.x_at_build}})
+    for (std::size_t i = 0; i < positions->size(); ++i) {
+      const Vec2& x = (*positions)[i];
+      if (!(x.x() >= -margin && x.x() <= spec.length + margin && x.y() >= -margin &&
+            x.y() <= spec.height + margin))
+        throw std::runtime_error(path + ": dataset '" + name + "': particle " + std::to_string(i) +
+                                 " at (" + std::to_string(x.x()) + ", " + std::to_string(x.y()) +
+                                 ") m lies outside the domain");
+    }
   if (c.kind != sim.particles().kind)
     throw std::runtime_error(path + ": the state does not fit the scene (" +
                              std::to_string(c.kind.size()) + " particles of other kinds than the " +

@@ -55,10 +55,14 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
   const double cell_y = box.periodic[1] ? box.size[1] / g.n[1] : r_list;
 
   // Counting sort of particles into cells (stable, so order is deterministic).
+  // Clamped before the conversion, so that a particle far outside (a state running away, which
+  // the health check reports after the step) cannot overflow the integer; NaN goes to cell 0.
+  auto index = [](double u, int n) {
+    const double c = std::floor(u);
+    return c >= 0 ? static_cast<int>(std::min(c, double(n - 1))) : 0;
+  };
   auto cellOf = [&](const Vec2& p) {
-    int cx = std::clamp(static_cast<int>(std::floor((p[0] - g.lo[0]) / cell_x)), 0, g.n[0] - 1);
-    int cy = std::clamp(static_cast<int>(std::floor((p[1] - g.lo[1]) / cell_y)), 0, g.n[1] - 1);
-    return std::pair{cx, cy};
+    return std::pair{index((p[0] - g.lo[0]) / cell_x, g.n[0]), index((p[1] - g.lo[1]) / cell_y, g.n[1])};
   };
   const int n_cells = g.n[0] * g.n[1];
   std::vector<std::uint32_t> cell_start(n_cells + 1, 0), items(n);

@@ -145,6 +145,35 @@ TEST(Checkpoint, StateOfAnotherSceneIsRefused) {
   }
 }
 
+// Found by fuzz_checkpoint_state (inputs kept in tests/fuzz/corpus/checkpoint_state/): a state
+// whose neighbour-list build positions lie far outside the domain is refused naming the dataset
+// (restore rebuilds the lists from them: an integer overflow in the cell index before); and a
+// state with a velocity of 1e300 m/s, finite and inside the domain, is restored and its first
+// step ends as a reported failure of the health check, not in undefined behaviour.
+TEST(Checkpoint, BuildPositionsOutsideAreRefusedAndARunawayStateFailsItsFirstStep) {
+  const fs::path file = scratch("runaway") / "checkpoint.h5";
+  const SceneSpec spec = drivenCell();
+  Simulation sim(spec);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(sim.step());
+  Checkpoint c = makeCheckpoint(sim, writeSceneToml(spec), "periodic");
+  c.state.x_at_build[0].x() = -3e168;
+  writeCheckpoint(file.string(), c);
+  Simulation fresh(spec);
+  try {
+    restoreCheckpoint(fresh, readCheckpoint(file.string()), file.string());
+    FAIL() << "build positions outside the domain were restored";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("dataset 'x_at_build': particle 0 at"), std::string::npos) << e.what();
+  }
+  c = makeCheckpoint(sim, writeSceneToml(spec), "periodic");
+  c.state.v[300].x() = 1e300;
+  writeCheckpoint(file.string(), c);
+  Simulation runaway(spec);
+  restoreCheckpoint(runaway, readCheckpoint(file.string()), file.string());
+  EXPECT_FALSE(runaway.step());
+  ASSERT_TRUE(runaway.failure());
+}
+
 // Item 1: jobs run in order off the posting thread; a failing job's message comes back.
 TEST(WriterThread, RunsJobsInOrderAndReportsTheFirstError) {
   app::WriterThread w(2);

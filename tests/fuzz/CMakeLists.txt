@@ -1,6 +1,6 @@
 # libFuzzer targets for every parser (clang only: -DRBCFLOW_FUZZ=ON with CMAKE_CXX_COMPILER=clang++).
 # Each links the solver library, which this build instruments with ASan and UBSan as well.
-foreach(target scene study checkpoint series_index)
+foreach(target scene study checkpoint checkpoint_state series_index)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE rbcflow_solver)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

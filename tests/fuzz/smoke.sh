@@ -9,10 +9,10 @@ cmake -S . -B "$build" -DRBCFLOW_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_
   -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j2
 work=$(mktemp -d)
-# Inputs per target: a scene with cells is checked at about 20 per second (rest shapes), the
-# other parsers at thousands.
-declare -A runs=([scene]=400 [study]=5000 [checkpoint]=3000 [series_index]=5000)
-for target in scene study checkpoint series_index; do
+# Inputs per target: a restored and stepped checkpoint state runs at about 25 per second, the
+# parsers at hundreds to thousands.
+declare -A runs=([scene]=400 [study]=5000 [checkpoint]=3000 [checkpoint_state]=200 [series_index]=5000)
+for target in scene study checkpoint checkpoint_state series_index; do
   mkdir -p "$work/$target"
   ASAN_OPTIONS=detect_leaks=0 "$build/tests/fuzz/fuzz_$target" -runs="${runs[$target]}" -seed=1 \
     -timeout=30 -rss_limit_mb=4096 -artifact_prefix="$work/$target/" "$work/$target" \
