@@ -29,6 +29,14 @@ double ringPerimeter(const Vec2* x, std::size_t n) {
   return l;
 }
 
+std::vector<Vec2> placeRing(const std::vector<Vec2>& nodes, const Vec2& center, double degrees) {
+  const Eigen::Rotation2D<double> rot(degrees * std::numbers::pi / 180.0);
+  std::vector<Vec2> out;
+  out.reserve(nodes.size());
+  for (const Vec2& node : nodes) out.push_back(center + rot * node);
+  return out;
+}
+
 bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q) {
   bool in = false;
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {

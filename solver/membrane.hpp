@@ -41,6 +41,10 @@ struct MembraneForces {
 double ringArea(const Vec2* x, std::size_t n);
 double ringPerimeter(const Vec2* x, std::size_t n);
 
+// A ring's nodes turned by `degrees` (counter-clockwise) about the origin and moved to `center`:
+// a rest shape placed as a cell of the scene (the builder and the checker both place it so).
+std::vector<Vec2> placeRing(const std::vector<Vec2>& nodes, const Vec2& center, double degrees);
+
 // Whether q lies inside the closed polygon `poly`, by the crossing rule.
 bool insidePolygon(const std::vector<Vec2>& poly, const Vec2& q);
 

@@ -5,8 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include <Eigen/Geometry>
-
 #include "solver/membrane.hpp"
 
 #include "solver/simulation_stages.hpp"
@@ -22,10 +20,7 @@ void Simulation::seedCells(std::vector<Vec2>& mx, std::vector<std::int32_t>& mce
     cell.params = {cs.k_l, cs.k_b, cs.k_s, 2 * std::numbers::pi * cs.radius / cs.nodes,
                    cs.area_ratio * std::numbers::pi * cs.radius * cs.radius};
     const RestShape rs = restShape(cs.radius, cs.area_ratio, cell.params, std::size_t(cs.nodes));
-    const double phi = cs.orientation * std::numbers::pi / 180.0;
-    const Eigen::Rotation2D<double> rot(phi);
-    std::vector<Vec2> poly;
-    for (const Vec2& node : rs.nodes) poly.push_back(cs.center + rot * node);
+    std::vector<Vec2> poly = placeRing(rs.nodes, cs.center, cs.orientation);
     cell.first = mx.size();
     cell.count = poly.size();
     cell.area0 = ringArea(poly.data(), poly.size());

@@ -308,16 +308,13 @@ struct PlacedCell {
 
 PlacedCell place(const CellSpec& c, const RestShape& shape) {
   PlacedCell out;
-  const double angle = c.orientation * std::numbers::pi / 180.0;
-  const double cs = std::cos(angle), sn = std::sin(angle);
   out.thickness = shape.thickness;
   out.center = c.center;
+  out.nodes = placeRing(shape.nodes, c.center, c.orientation);
   out.lo = Vec2::Constant(std::numeric_limits<double>::infinity());
   out.hi = -out.lo;
-  for (const Vec2& q : shape.nodes) {
-    const Vec2 x = c.center + Vec2(cs * q.x() - sn * q.y(), sn * q.x() + cs * q.y());
-    out.nodes.push_back(x);
-    out.reach = std::max(out.reach, q.norm());
+  for (const Vec2& q : shape.nodes) out.reach = std::max(out.reach, q.norm());
+  for (const Vec2& x : out.nodes) {
     out.lo = out.lo.cwiseMin(x);
     out.hi = out.hi.cwiseMax(x);
   }
