@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   c_shape->add_option("--area-ratio", shape.area_ratio, "Target area / circle area s* (default 0.54)")
       ->check(CLI::Range(0.3, 1.0));
   c_shape->add_option("--nodes", shape.nodes, "Membrane nodes in the ring, as cells[].nodes (default 88)")
-      ->check(CLI::Range(16, 2000));
+      ->check(CLI::Range(16, 1000));
   c_shape->add_flag("--json", shape.json, "One JSON object, SI units");
 
   SweepOptions sweep;
