@@ -405,19 +405,22 @@ RestShape unitRestShape(double area_ratio, MembraneParams p, std::size_t n) {
 
 }  // namespace
 
+RestShapeKey restShapeKey(double area_ratio, const MembraneParams& stiffness, std::size_t n) {
+  return {area_ratio, n, stiffness.k_l / stiffness.k_b, stiffness.k_s / stiffness.k_b};
+}
+
 // Shapes are kept per distinct (area ratio, nodes, K_l / K_b, K_s / K_b) for the process (at
 // most kKept of them, then the store starts afresh), so that the checker, the builder and a
 // rebuild in the window compute each once.
 RestShape restShape(double r_c, double area_ratio, const MembraneParams& stiffness,
                     std::size_t n) {
   constexpr std::size_t kKept = 256;
-  using Key = std::tuple<double, std::size_t, double, double>;
   static std::mutex mutex;
-  static std::map<Key, RestShape> kept;
+  static std::map<RestShapeKey, RestShape> kept;
+  const RestShapeKey key = restShapeKey(area_ratio, stiffness, n);
   MembraneParams ratios;
-  ratios.k_l = stiffness.k_l / stiffness.k_b;
-  ratios.k_s = stiffness.k_s / stiffness.k_b;
-  const Key key{area_ratio, n, ratios.k_l, ratios.k_s};
+  ratios.k_l = std::get<2>(key);
+  ratios.k_s = std::get<3>(key);
   RestShape unit;
   {
     std::lock_guard lock(mutex);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <tuple>
 #include <vector>
 
 #include "solver/types.hpp"
@@ -80,5 +81,10 @@ struct RestShape {
 };
 RestShape restShape(double r_c, double area_ratio, const MembraneParams& stiffness,
                     std::size_t n = 88);
+
+// What a rest shape depends on besides r_c (the energies are scale-free): the area ratio, the
+// nodes, K_l / K_b and K_s / K_b. Shapes with one key are one minimisation (restShape keeps them).
+using RestShapeKey = std::tuple<double, std::size_t, double, double>;
+RestShapeKey restShapeKey(double area_ratio, const MembraneParams& stiffness, std::size_t n);
 
 }  // namespace rbcflow

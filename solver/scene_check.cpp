@@ -7,7 +7,6 @@
 #include <unistd.h>
 #include <limits>
 #include <set>
-#include <tuple>
 #include <numbers>
 #include <string>
 #include <utility>
@@ -438,10 +437,12 @@ void checkCells(Report& r, const SceneSpec& s) {
 
   // Each cell on its own: inside the domain, and thin enough for the throat.
   // The rest shapes' cost first: the distinct ones (by what the shape depends on) together.
-  std::set<std::tuple<double, int, double, double>> distinct;
+  std::set<RestShapeKey> distinct;
   std::size_t shape_nodes = 0;
   for (const CellSpec& c : s.cells)
-    if (distinct.emplace(c.area_ratio, c.nodes, c.k_l / c.k_b, c.k_s / c.k_b).second)
+    if (distinct.insert(restShapeKey(c.area_ratio, MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0},
+                                     std::size_t(c.nodes)))
+            .second)
       shape_nodes += std::size_t(c.nodes);
   if (shape_nodes > kMaxRestShapeNodes) {
     r.add("cells[0].nodes", std::to_string(distinct.size()) + " distinct rest shapes of " +
