@@ -124,6 +124,9 @@ int checkCommand(const std::string& scene, const std::vector<std::string>& overr
                                             {DtLimit::Membrane, d.limits.membrane}};
   for (const auto& [which, value] : all)
     if (std::isfinite(value)) limits += std::string(limits.empty() ? "" : ", ") + dtLimitName(which) + " " + g4(value);
+  // The membrane's limit binds each of its sub-steps (time.membrane_substeps).
+  const int nsub = membraneSubsteps(*spec, d.limits, spec->dt > 0 ? spec->dt : d.limits.smallest());
+  if (!spec->cells.empty() && nsub > 1) limits += " (x " + std::to_string(nsub) + " sub-steps)";
   std::printf("  dt limits at rest [s]: %s%s\n", limits.c_str(),
               spec->dt > 0 ? ("; time.dt = " + g4(spec->dt) + " fixed").c_str() : "");
   return kExitOk;

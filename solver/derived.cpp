@@ -19,7 +19,7 @@ const char* dtLimitName(DtLimit l) {
 }
 
 double DtLimits::smallest() const {
-  return std::min({acoustic, viscous, body_force, membrane});
+  return std::min({acoustic, viscous, body_force, membrane * membrane_substeps});
 }
 
 DtLimit DtLimits::binding() const {
@@ -28,6 +28,16 @@ DtLimit DtLimits::binding() const {
   if (m == viscous) return DtLimit::Viscous;
   if (m == body_force) return DtLimit::BodyForce;
   return DtLimit::Membrane;
+}
+
+// The most sub-steps "as many as needed" takes: far beyond any shipped scene's (3), it only
+// keeps a scene without a fluid limit from asking for an unbounded count.
+constexpr int kMaxAutoSubsteps = 1000;
+
+int membraneSubsteps(const SceneSpec& s, const DtLimits& l, double dt) {
+  if (s.membrane_substeps > 0) return s.membrane_substeps;
+  if (!(dt > 0) || !std::isfinite(l.membrane) || !std::isfinite(dt)) return 1;
+  return int(std::clamp(std::ceil(dt / l.membrane), 1.0, double(kMaxAutoSubsteps)));
 }
 
 DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
@@ -55,6 +65,8 @@ DtLimits dtLimits(const SceneSpec& s, const Derived& d, double vmax) {
   l.viscous *= s.cfl;
   l.body_force *= s.cfl;
   l.membrane *= s.cfl;
+  l.membrane_substeps =
+      membraneSubsteps(s, l, std::min({l.acoustic, l.viscous, l.body_force}));
   return l;
 }
 

@@ -23,9 +23,16 @@ struct DtLimits {
   double viscous = 0;     // 0.125 h^2 rho0 / mu, smallest over the phases [s]
   double body_force = 0;  // 0.25 sqrt(h / |f|max) [s]; infinity without a body force
   double membrane = 0;    // 0.5 sqrt(m / k), k = K_l / l0^2, stiffest cell [s]; inf without cells
+  // Ring-force sub-steps per step (time.membrane_substeps, or with 0 the fewest that let the
+  // step be set by the other limits): the membrane then bounds the step at membrane x substeps.
+  int membrane_substeps = 1;
   double smallest() const;
   DtLimit binding() const;
 };
+
+// Ring-force sub-steps of a step of length dt: time.membrane_substeps, or with 0 the fewest that
+// keep each sub-step within the membrane limit.
+int membraneSubsteps(const SceneSpec& s, const DtLimits& l, double dt);
 
 struct Derived {
   double h = 0;            // smoothing length [m]

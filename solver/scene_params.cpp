@@ -439,6 +439,14 @@ std::vector<ParamInfo> buildTable() {
                   .byDefault("1.0")
                   .doc("multiplier on every stability limit of the time step")
                   .field([](auto& s) -> auto& { return s.cfl; }));
+  t.push_back(Entry("time.membrane_substeps", ParamType::Int, "-")
+                  .range(closed(0, 64))
+                  .byDefault("1")
+                  .doc("sub-steps of the membrane ring forces within one step (multiple time "
+                       "stepping); the step may then be this many membrane limits long. 0 = as "
+                       "many as the acoustic, viscous and body-force limits (or time.dt) need")
+                  .live()
+                  .field([](auto& s) -> auto& { return s.membrane_substeps; }));
 
   // [output]
   t.push_back(Entry("output.interval", ParamType::Double, "s")

@@ -110,6 +110,7 @@ struct SceneSpec {
   double end_time = 0.0;  // simulated end time [s]
   double dt = 0.0;        // fixed time step [s]; 0 = adaptive from the stability limits
   double cfl = 1.0;       // multiplier on every adaptive limit, <= 1 [-]
+  int membrane_substeps = 1;  // ring-force sub-steps per step; 0 = as many as the fluid's step needs
 
   // [output]
   double output_interval = 0.0;  // simulated time between diagnostics rows [s]; 0 = end only

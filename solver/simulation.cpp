@@ -122,6 +122,8 @@ void Simulation::restore(const DynamicState& s) {
     forceStage();
     p_.a = s.a;
   }
+  // The ring accelerations, which membrane sub-steps split from a(n), are of the positions too.
+  if (!cells_.empty()) ringStage();
   failure_.reset();
   saveGood();
 }
@@ -166,7 +168,7 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(src_) +
-         bytes(grad_c_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
+         bytes(grad_c_) + bytes(ring_a_) + bytes(slow_a_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
          bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) +
          nl_.memoryBytes();
 }
@@ -219,27 +221,41 @@ bool Simulation::step(double dt) {
   // (Adami et al. 2013, who step at the acoustic limit; dt_ac, that limit at rest, in place of dt
   // keeps the ordering per unit time the same whichever limit sets the step; their extra momentum
   // term div(rho v (v~ - v)) is left out, docs/model.md); membrane nodes move with their velocity
-  // only.
+  // only. With membrane sub-steps (nsub > 1) the nodes take the slow half kick here and their
+  // ring forces in substepMembrane; v* then predicts with the slow part of a(n).
+  const int nsub = cells_.empty() ? 1 : membraneSubsteps(spec_, dtLimits(spec_, d_, vmax_), dt);
   {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
     const std::size_t nm = p_.n_membrane;
     const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
     const bool transport = spec_.transport_velocity > 0 && transport_a_.size() == nf;
-    const double transport_tau = 0.5 * d_.limits.acoustic;
+    // dt_ac without time.cfl, which only shortens steps: the ordering must not follow it.
+    const double transport_tau = 0.5 * d_.limits.acoustic / spec_.cfl;
+    const std::size_t n_sub = nsub > 1 ? nm : 0;  // nodes the sub-steps move
+    slow_a_.resize(n_sub);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      if (i < nf) {
+      if (i < n_sub) {
+        slow_a_[i] = p_.a[i] - ring_a_[i];
+        p_.v[i] += 0.5 * dt * slow_a_[i];
+      } else if (i < nf) {
         p_.v[i] += 0.5 * dt * p_.a[i];
         v_eval_[i] = p_.v[i] + 0.5 * dt * p_.a[i];
         p_.x[i] += dt * p_.v[i];
         if (i >= nm) p_.x[i] -= shift * grad_c_[i];
         if (transport) p_.x[i] += (dt * transport_tau) * transport_a_[i];
+        box_.wrap(p_.x[i]);
       } else {
         p_.x[i] += dt * p_.v[i].cwiseProduct(wall_axes);
+        box_.wrap(p_.x[i]);
       }
-      box_.wrap(p_.x[i]);
     }
+  }
+  if (nsub > 1) {
+    StageTimer tm(stages_[kMembrane]);
+    substepMembrane(dt, nsub);
+    for (std::size_t i = 0; i < p_.n_membrane; ++i) v_eval_[i] = p_.v[i] + 0.5 * dt * slow_a_[i];
   }
 
   computeForces();
@@ -249,9 +265,11 @@ bool Simulation::step(double dt) {
     StageTimer tm(stages_[kKick]);
     // The largest speed in the same pass; a max reduction is the same for any thread count.
     double v2max = 0;
+    // Sub-stepped membrane nodes had their ring kick in the sub-steps: the slow part only.
+    const std::size_t n_sub = nsub > 1 ? p_.n_membrane : 0;
 #pragma omp parallel for schedule(static) reduction(max : v2max)
     for (std::size_t i = 0; i < nf; ++i) {
-      p_.v[i] += 0.5 * dt * p_.a[i];
+      p_.v[i] += 0.5 * dt * (i < n_sub ? Vec2(p_.a[i] - ring_a_[i]) : p_.a[i]);
       v2max = std::max(v2max, p_.v[i].squaredNorm());
     }
     vmax_ = std::sqrt(v2max);

@@ -167,7 +167,9 @@ class Simulation {
   void densityStage();
   void wallPressureStage();
   void forceStage();
+  void ringStage();
   void membraneStage();
+  void substepMembrane(double dt, int nsub);
   void repulsionStage();
   void seedCells(std::vector<Vec2>& membrane_x, std::vector<std::int32_t>& membrane_cell);
   void jitterLattice(std::vector<Vec2>& fluid_x) const;
@@ -194,6 +196,8 @@ class Simulation {
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
   std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]
+  std::vector<Vec2> ring_a_;             // per membrane node: ring-force acceleration [m/s^2], (n)
+  std::vector<Vec2> slow_a_;             // per membrane node: a(n) without the ring's, sub-stepping
   // Per step, what the force stage's pair terms read of a neighbour (forceStage).
   struct PairSource {
     double x, y, vx, vy;  // position [m], velocity v* [m/s]

@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <numbers>
 
+#include <omp.h>
+
 #include "solver/derived.hpp"
 #include "solver/membrane.hpp"
 #include "solver/scene_check.hpp"
 #include "solver/simulation.hpp"
+#include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
 
@@ -51,18 +54,93 @@ TEST(Cells, SeedingPutsCytoplasmInsideAndPlasmaOutside) {
 
 // Acceptance (b): a healthy cell in fluid at rest keeps its place and shape over 0.1 ms:
 // centroid drift < 0.01 um, area drift < 0.5 %.
+// Also with the membrane sub-stepped (time.membrane_substeps = 0: here 3 sub-steps in a step at
+// the viscous limit).
 TEST(Cells, HealthyCellAtRestKeepsItsPlaceAndShape) {
-  Simulation sim(cellAtRest());
-  const CellDiagnostics d0 = sim.cellDiagnostics()[0];
-  ASSERT_TRUE(sim.advanceTo(1e-4)) << sim.failure()->message();
-  const CellDiagnostics d = sim.cellDiagnostics()[0];
-  std::printf("centroid drift %.2g um, area drift %.2g, max density deviation %.2g\n",
-              (d.centroid - d0.centroid).norm() * 1e6, d.area_drift,
-              sim.diagnostics().max_density_deviation);
-  EXPECT_LT((d.centroid - d0.centroid).norm(), 0.01e-6);
-  EXPECT_LT(std::abs(d.area_drift), 0.005);
-  EXPECT_EQ(sim.leaks(), 0u);
-  EXPECT_LT(sim.diagnostics().max_density_deviation, 0.01);  // the 1 % of model.md §2
+  for (int substeps : {1, 0}) {
+    SceneSpec spec = cellAtRest();
+    spec.membrane_substeps = substeps;
+    Simulation sim(spec);
+    const CellDiagnostics d0 = sim.cellDiagnostics()[0];
+    ASSERT_TRUE(sim.advanceTo(1e-4)) << sim.failure()->message();
+    const CellDiagnostics d = sim.cellDiagnostics()[0];
+    std::printf("sub-steps %d (%llu steps): centroid drift %.2g um, area drift %.2g, max density "
+                "deviation %.2g\n",
+                membraneSubsteps(spec, sim.derived().limits, sim.nextDt()),
+                static_cast<unsigned long long>(sim.stepCount()),
+                (d.centroid - d0.centroid).norm() * 1e6, d.area_drift,
+                sim.diagnostics().max_density_deviation);
+    EXPECT_LT((d.centroid - d0.centroid).norm(), 0.01e-6);
+    EXPECT_LT(std::abs(d.area_drift), 0.005);
+    EXPECT_EQ(sim.leaks(), 0u);
+    EXPECT_LT(sim.diagnostics().max_density_deviation, 0.01);  // the 1 % of model.md §2
+  }
+}
+
+// Membrane sub-steps (r-RESPA): a step of the pair terms may be several membrane limits long, the
+// nodes taking as many velocity-Verlet sub-steps under their ring forces. With the sub-step held
+// at one fixed length, the run must converge to the unsplit run at second order in the step:
+// halving the step (4 sub-steps -> 2) divides the nodes' distance to the unsplit run by about 4.
+// The scene: the shear box at 0.4 um (44 nodes, Table 1's stiffness), whose membrane limit
+// (8.4e-9 s) is 3.3x below the fluid's (2.8e-8 s), to a strain of 0.25, from rest, as the cell
+// starts to deform.
+TEST(Cells, MembraneSubstepsConvergeAtSecondOrderInTheStep) {
+  const double sub = 6e-9;  // s, below the membrane limit
+  auto nodesAfter = [&](int substeps) {
+    const SceneSpec spec = test::shippedAt(
+        "scenes/shear_s06.toml",
+        {"time.dt=" + std::to_string(sub * substeps), "time.membrane_substeps=" + std::to_string(substeps)},
+        0.4e-6);
+    Simulation sim(spec);
+    EXPECT_TRUE(sim.advanceTo(3.5e-5));
+    return sim.unwrappedNodes(sim.cells()[0]);
+  };
+  const std::vector<Vec2> ref = nodesAfter(1), two = nodesAfter(2), four = nodesAfter(4);
+  auto distance = [&](const std::vector<Vec2>& u) {
+    double m = 0;
+    for (std::size_t k = 0; k < u.size(); ++k) m = std::max(m, (u[k] - ref[k]).norm());
+    return m;
+  };
+  const double e2 = distance(two), e4 = distance(four);
+  std::printf("largest node distance to the unsplit run: %.3g um (2 sub-steps), %.3g um (4)\n",
+              e2 * 1e6, e4 * 1e6);
+  // Second order gives a ratio of 4; 2.8 to 5.7 is order 1.5 to 2.5. First order (2) fails.
+  EXPECT_GT(e4 / e2, 2.8);
+  EXPECT_LT(e4 / e2, 5.7);
+  // And the split itself is small: below a thousandth of the spacing at 4 sub-steps (measured
+  // 1.1e-4 of it; 2.9e-5 of it with 2).
+  EXPECT_LT(e4, 1e-3 * 0.4e-6);
+}
+
+// A sub-stepped run is bitwise the same on 1 and 2 threads, and a run restored from its state
+// continues bitwise: the ring accelerations that split a(n) are recomputed from the positions.
+TEST(Cells, SubsteppedRunIsBitwiseForThreadsAndRestore) {
+  SceneSpec spec = test::drivenCell();
+  spec.membrane_substeps = 3;
+  auto run = [&](int threads, bool restore) {
+    omp_set_num_threads(threads);
+    Simulation a(spec);
+    for (int k = 0; k < 40; ++k) EXPECT_TRUE(a.step());
+    if (restore) {
+      Simulation b(spec);
+      b.restore(a.dynamicState());
+      for (int k = 0; k < 40; ++k) EXPECT_TRUE(b.step());
+      return b.particles().x;
+    }
+    for (int k = 0; k < 40; ++k) EXPECT_TRUE(a.step());
+    return a.particles().x;
+  };
+  const std::vector<Vec2> one = run(1, false), two = run(2, false), restored = run(2, true);
+  omp_set_num_threads(omp_get_num_procs());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < one.size(); ++i) differ += one[i] != two[i] || two[i] != restored[i];
+  EXPECT_EQ(differ, 0u);
+  // The step is three membrane limits long where the fluid's limits allow it.
+  const Simulation sim(spec);
+  const DtLimits l = sim.derived().limits;
+  EXPECT_EQ(l.membrane_substeps, 3);
+  EXPECT_DOUBLE_EQ(sim.nextDt(), std::min({l.acoustic, l.viscous, l.body_force, 3 * l.membrane}));
+  EXPECT_GT(sim.nextDt(), 2 * l.membrane);
 }
 
 TEST(Cells, NextCellDistanceIsMeasuredDownstreamAcrossThePeriodicBoundary) {

@@ -55,19 +55,23 @@ TEST(Transport, FluidAtRestOnTheLatticeDoesNotMove) {
 // The background acceleration against paper-independent arithmetic: one particle displaced by
 // 0.1 dx from its lattice site, every other particle at rest on the lattice. Over one step from
 // rest the momentum moves it by dt^2/2 a(0); what the drift adds beyond that must be dt dt_ac/2 a_b
-// (dt_ac: the acoustic limit at rest) with a_b = -(p_b/m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij
-// (Adami et al. 2013), p_b = 0.04 rho0 c0^2,
+// (dt_ac = 0.35 h / (c0 + U), the acoustic limit at rest) with a_b = -(p_b/m_i) sum_j (V_i^2 +
+// V_j^2) grad_i W_ij (Adami et al. 2013), p_b = 0.04 rho0 c0^2,
 // summed here directly over every particle of the scene with the pressure term's gradient; and it
-// must point back towards the site.
+// must point back towards the site. The scene halves time.cfl: dt_ac must not follow it, or the
+// ordering per unit time would halve with the step (it once did).
 TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
-  Simulation sim(restingChannel(0.04));
+  SceneSpec spec = restingChannel(0.04);
+  spec.cfl = 0.5;
+  Simulation sim(spec);
   Particles& p = sim.state();
   const std::size_t i = p.n_fluid / 2;
   const Vec2 shift = sim.spec().dx * Vec2(0.1, 0.03);
   p.x[i] += shift;
   sim.refresh();
   const Vec2 x0 = p.x[i], a0 = p.a[i];
-  const double dt = sim.nextDt(), tau = 0.5 * sim.derived().limits.acoustic;
+  const double dt = sim.nextDt();
+  const double tau = 0.5 * 0.35 * sim.derived().h / (sim.derived().c0 + spec.expected_speed);
 
   const CubicSpline2D kernel(sim.derived().h);
   const double vi = p.mass[i] / p.rho[i];
