@@ -81,7 +81,7 @@ TEST(Cells, HealthyCellAtRestKeepsItsPlaceAndShape) {
 // nodes taking as many velocity-Verlet sub-steps under their ring forces. With the sub-step held
 // at one fixed length, the run must converge to the unsplit run at second order in the step:
 // halving the step (4 sub-steps -> 2) divides the nodes' distance to the unsplit run by about 4.
-// The scene: the shear box at 0.4 um (44 nodes, Table 1's stiffness), whose membrane limit
+// The scene: the shear box at 0.4 um (44 nodes, Table 1's K_l), whose membrane limit
 // (8.4e-9 s) is 3.3x below the fluid's (2.8e-8 s), to a strain of 0.25, from rest, as the cell
 // starts to deform.
 TEST(Cells, MembraneSubstepsConvergeAtSecondOrderInTheStep) {
@@ -89,7 +89,8 @@ TEST(Cells, MembraneSubstepsConvergeAtSecondOrderInTheStep) {
   auto nodesAfter = [&](int substeps) {
     const SceneSpec spec = test::shippedAt(
         "scenes/shear_s06.toml",
-        {"time.dt=" + std::to_string(sub * substeps), "time.membrane_substeps=" + std::to_string(substeps)},
+        {"cells[0].stretching_stiffness=5e-8", "time.dt=" + std::to_string(sub * substeps),
+         "time.membrane_substeps=" + std::to_string(substeps)},
         0.4e-6);
     Simulation sim(spec);
     EXPECT_TRUE(sim.advanceTo(3.5e-5));
