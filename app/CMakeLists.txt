@@ -7,6 +7,15 @@ target_link_libraries(rbcflow_app PUBLIC rbcflow_solver rbcflow_render Threads::
 
 add_executable(rbcflow main.cpp cmd_run.cpp cmd_validate.cpp cmd_bench.cpp cmd_shape.cpp
   sweep.cpp sweep_mpi.cpp sensitivity.cpp cmd_report.cpp cmd_movie.cpp cmd_render.cpp cmd_plot.cpp cmd_gui.cpp progress.cpp)
+# The binary's name for itself (--version, sweep.json, the report): the project version and the
+# source tree's commit, refreshed at every build.
+set(RBCFLOW_VERSION_HEADER ${CMAKE_BINARY_DIR}/generated/rbcflow_version.hpp)
+add_custom_target(rbcflow_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${RBCFLOW_VERSION_HEADER} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${RBCFLOW_VERSION_HEADER})
+add_dependencies(rbcflow rbcflow_version)
+target_include_directories(rbcflow PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # Sweeps over MPI ranks (Open MPI); without MPI, rbcflow sweep runs in one process.
 if(MPI_C_FOUND)
   target_link_libraries(rbcflow PRIVATE MPI::MPI_C)

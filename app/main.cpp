@@ -8,6 +8,7 @@
 
 #include "app/commands.hpp"
 #include "app/sweep.hpp"
+#include "rbcflow_version.hpp"
 #include "solver/study.hpp"
 
 namespace {
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
   }
   CLI::App cli{"rbcflow: 2D SPH-DEM simulation of red blood cells in capillaries"};
   cli.require_subcommand(1);
-  cli.set_version_flag("--version", "rbcflow 0.1.0");
+  cli.set_version_flag("--version", RBCFLOW_VERSION);
 
   RunOptions run;
   auto* c_run = cli.add_subcommand("run", "Run a scene; writes scene.resolved.toml and diagnostics.h5");

@@ -22,6 +22,7 @@
 #include "app/commands.hpp"
 #include "app/ensemble.hpp"
 #include "app/sweep_mpi.hpp"
+#include "rbcflow_version.hpp"
 #include "render/plots.hpp"
 #include "solver/checkpoint.hpp"
 #include "solver/derived.hpp"
@@ -678,7 +679,7 @@ class Coordinator {
   // sweep.json: the sweep and one object per variation, written via a rename.
   void writeJson() {
     json j;
-    j["version"] = "rbcflow 0.1.0";
+    j["version"] = RBCFLOW_VERSION;
     j["out"] = plan_.out.string();
     j["updated"] = nowIso();
     j["ranks"] = mpi_ ? mpi_->size() : 1;
