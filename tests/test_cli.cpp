@@ -112,6 +112,12 @@ TEST(Cli, CheckPrintsEveryStepLimit) {
       << text(log);
   EXPECT_EQ(check("stenosis_two_cells.toml"), 0);
   EXPECT_NE(text(log).find("membrane 2.963e-09; time.dt = 1e-09 fixed"), std::string::npos) << text(log);
+  // With membrane sub-steps the step follows the fluid's limits, and the count is printed.
+  EXPECT_EQ(check("shear_s06.toml --set cells[0].stretching_stiffness=5e-8"), 0);
+  EXPECT_NE(text(log).find("dt limit 7.38e-09 s [viscous]"), std::string::npos) << text(log);
+  EXPECT_NE(text(log).find("viscous 7.38e-09, membrane 2.963e-09 (x 3 sub-steps)\n"),
+            std::string::npos)
+      << text(log);
 }
 
 TEST(Cli, BadSceneExitsTwoBeforeWritingAnything) {
