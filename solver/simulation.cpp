@@ -168,9 +168,9 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(src_) +
-         bytes(grad_c_) + bytes(ring_a_) + bytes(slow_a_) + bytes(v_eval_) + bytes(g.x) + bytes(g.v) + bytes(g.a) +
-         bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) + bytes(g.x_at_build) +
-         nl_.memoryBytes();
+         bytes(grad_c_) + bytes(ring_a_) + bytes(slow_a_) + bytes(v_eval_) + bytes(g.x) +
+         bytes(g.v) + bytes(g.a) + bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) +
+         bytes(g.x_at_build) + nl_.memoryBytes();
 }
 
 void Simulation::resetStageTimes() {
