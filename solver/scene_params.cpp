@@ -16,7 +16,7 @@ namespace {
 
 // Choice names, indexed by the enum's value.
 constexpr std::array<const char*, 2> kSideTypeNames{"periodic", "wall"};
-constexpr std::array<const char*, 1> kDensityModeNames{"summation"};
+constexpr std::array<const char*, 2> kDensityModeNames{"summation", "membrane_from_fluid"};
 constexpr std::array<const char*, 2> kDriveModeNames{"uniform", "inlet_band"};
 
 // SceneSpec field -> ParamValue, one overload per field type.
@@ -396,8 +396,11 @@ std::vector<ParamInfo> buildTable() {
                   .field([](auto& s) -> auto& { return s.sound_speed_factor; }));
   t.push_back(Entry("sph.density", ParamType::Choice, "-")
                   .choices(names(kDensityModeNames))
-                  .byDefault("\"summation\"")
-                  .doc("how particle density is obtained: summation over neighbours")
+                  .byDefault("\"membrane_from_fluid\"")
+                  .doc("how particle density is obtained: summation over neighbours for every "
+                       "particle; membrane_from_fluid: so for the fluid, and membrane nodes take "
+                       "the kernel-weighted mean pressure of the plasma and cytoplasm around them, "
+                       "as walls do, and its Tait density (docs/model.md)")
                   .field([](auto& s) -> auto& { return s.density_mode; }));
   t.push_back(Entry("sph.viscous_correction", ParamType::Bool, "-")
                   .byDefault("true")

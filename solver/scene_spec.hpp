@@ -50,8 +50,9 @@ struct CellSpec {
 // How the plasma is driven (model.md §4).
 enum class DriveMode { Uniform, InletBand };
 
-// How the density of a particle is obtained (model.md §2).
-enum class DensityMode { Summation };
+// How the density of a particle is obtained (model.md §2): by summation for every particle, or
+// by summation for the fluid and from the neighbouring fluid's pressure for membrane nodes.
+enum class DensityMode { Summation, MembraneFromFluid };
 
 struct SceneSpec {
   // [scene]
@@ -100,7 +101,7 @@ struct SceneSpec {
   double h_factor = 1.2;            // smoothing length h = h_factor * dx [-]
   double expected_speed = 0.0;      // largest speed the flow is expected to reach [m/s]
   double sound_speed_factor = 10.0; // c0 = sound_speed_factor * expected_speed [-]
-  DensityMode density_mode = DensityMode::Summation;
+  DensityMode density_mode = DensityMode::MembraneFromFluid;
   bool viscous_correction = true;   // normalise the Morris sum by its discrete second moment
   double particle_shifting = 4.0;   // shifting coefficient A of docs/model.md; 0 = off [-]
   double transport_velocity = 0.0;  // background pressure p_b / (rho0 c0^2) of the transport velocity; 0 = off [-]

@@ -166,6 +166,7 @@ class Simulation {
   void computeForces();  // neighbors (if needed), density, wall pressure, forces
   void densityStage();
   void wallPressureStage();
+  std::optional<double> fluidPressureAround(std::size_t i, std::size_t lo) const;
   void forceStage();
   void ringStage();
   void membraneStage();

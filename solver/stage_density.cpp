@@ -127,6 +127,17 @@ void Simulation::densityStage() {
   };
   if (shift_reach > 0) blocks(std::true_type{});
   else blocks(std::false_type{});
+  // sph.density = "membrane_from_fluid": a membrane node takes the pressure of the plasma and
+  // cytoplasm around it, as a wall particle does, and the Tait density of that pressure. Its
+  // summed number density, which counts the ring's own nodes along a line and the gaps the
+  // repulsion keeps open, then no longer sets a pressure of its own (docs/model.md).
+  if (spec_.density_mode == DensityMode::MembraneFromFluid)
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < p_.n_membrane; ++i)
+      if (const std::optional<double> pf = fluidPressureAround(i, p_.n_membrane)) {
+        p_.p[i] = *pf;
+        p_.rho[i] = taitDensity(*pf, p_.rho0[i], p_.eos_b[i]);
+      }
 }
 
 }  // namespace rbcflow

@@ -5,9 +5,12 @@
 // The full-resolution runs are in the closing notes; these keep every case in CI.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <ostream>
 #include <string>
 
+#include "solver/eos.hpp"
+#include "solver/kernel.hpp"
 #include "solver/simulation.hpp"
 #include "solver/study.hpp"
 #include "tests/test_scenes.hpp"
@@ -90,6 +93,58 @@ TEST(Capillary, CoarseLeadingCellIsMoreDeformedAndFasterThanTrailing) {
   // Both cells turned into parachutes (DI well above the upright 0.28) and moved downstream.
   EXPECT_GT(rows.back().cells[0].di, 0.5);
   EXPECT_GT(rows.back().cells[1].di, 0.7);
+}
+
+// Membrane nodes take the pressure of the plasma and cytoplasm around them (sph.density =
+// "membrane_from_fluid", docs/model.md "Membrane-node pressure"), computed here by brute force
+// over every particle: the kernel-weighted mean pressure of the fluid within the support, and the
+// Tait density of that pressure.
+TEST(Capillary, CoarseMembraneNodesTakeTheSurroundingFluidPressure) {
+  Simulation sim(coarse("scenes/capillary_two_cells.toml", {"time.end=5e-6", "output.interval=0"}));
+  ASSERT_TRUE(sim.advanceTo(5e-6));
+  const Particles& p = sim.particles();
+  const CubicSpline2D k(sim.derived().h);
+  double largest = 0;
+  for (std::size_t i = 0; i < p.n_membrane; ++i) {
+    double sw = 0, spw = 0;
+    for (std::size_t j = p.n_membrane; j < p.n_fluid; ++j) {
+      const double r = sim.box().separation(p.x[i], p.x[j]).norm();
+      if (r >= k.support) continue;
+      sw += k.w(r);
+      spw += k.w(r) * p.p[j];
+    }
+    ASSERT_GT(sw, 0) << "node " << i;
+    // Summed in another order than the solver's: a few ulps of the pressure.
+    EXPECT_NEAR(p.p[i], spw / sw, 1e-9 * (std::abs(spw / sw) + 1)) << "node " << i;
+    EXPECT_NEAR(p.rho[i], taitDensity(p.p[i], p.rho0[i], p.eos_b[i]), 1e-12 * p.rho0[i]);
+    largest = std::max(largest, std::abs(p.p[i]));
+  }
+  // The flow has started: the nodes carry pressures, not the zero of the rest state.
+  EXPECT_GT(largest, 1.0);
+}
+
+// With the node pressure taken from the fluid, the pressure around the cells is that of the
+// flow, not of the sound speed. Measured at this spacing (20 us, the mean node pressure): with
+// summation, 190 Pa at sound-speed factor 20 and 257 Pa at 80 (+35 %; at 0.4 ms 427 against
+// 1554 Pa); taken from the fluid, 162 and 150 Pa (-7.7 %). The bound of 15 % is the size of the
+// acoustic start-up waves still in the channel at 20 us (period L / c0 = 3.5 us at factor 20),
+// which move the fluid's own pressure between the two factors; summation's 35 % is far outside.
+TEST(Capillary, CoarseCellsSitInTheFlowsPressureAtAnySoundSpeed) {
+  auto meanNodePressure = [](double factor) {
+    Simulation sim(coarse("scenes/capillary_two_cells.toml",
+                          {"time.end=2e-5", "output.interval=0",
+                           "sph.sound_speed_factor=" + std::to_string(factor)}));
+    EXPECT_TRUE(sim.advanceTo(2e-5));
+    const Particles& p = sim.particles();
+    double sum = 0;
+    for (std::size_t i = 0; i < p.n_membrane; ++i) sum += p.p[i];
+    return sum / double(p.n_membrane);
+  };
+  const double p20 = meanNodePressure(20), p80 = meanNodePressure(80);
+  // Positive: the cells sit upstream of the channel's middle, where the drive's linear pressure
+  // profile is above its mean (about +200 Pa at x = 3 to 8 um of 50 um, for 512.5 Pa).
+  EXPECT_GT(p20, 50.0);
+  EXPECT_LT(std::abs(p80 - p20), 0.15 * p20) << "factor 20: " << p20 << " Pa, 80: " << p80 << " Pa";
 }
 
 // The hard cases of the paper's studies named by acceptance f, each a variation of a shipped

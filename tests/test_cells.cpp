@@ -10,6 +10,7 @@
 #include "solver/derived.hpp"
 #include "solver/membrane.hpp"
 #include "solver/scene_check.hpp"
+#include "solver/scene_params.hpp"
 #include "solver/simulation.hpp"
 #include "tests/test_scenes.hpp"
 
@@ -83,14 +84,16 @@ TEST(Cells, HealthyCellAtRestKeepsItsPlaceAndShape) {
 // halving the step (4 sub-steps -> 2) divides the nodes' distance to the unsplit run by about 4.
 // The scene: the shear box at 0.4 um (44 nodes, Table 1's K_l), whose membrane limit
 // (8.4e-9 s) is 3.3x below the fluid's (2.8e-8 s), to a strain of 0.25, from rest, as the cell
-// starts to deform.
+// starts to deform. Without the scene's transport velocity: its drift x += dt dt_ac a_b(n) is
+// an Euler step, first order in dt, and its error is 5-10 times the split's here (with it the
+// ratio falls to 2.9-3.0; docs/model.md, "Membrane sub-steps").
 TEST(Cells, MembraneSubstepsConvergeAtSecondOrderInTheStep) {
   const double sub = 6e-9;  // s, below the membrane limit
   auto nodesAfter = [&](int substeps) {
     const SceneSpec spec = test::shippedAt(
         "scenes/shear_s06.toml",
-        {"cells[0].stretching_stiffness=5e-8", "time.dt=" + std::to_string(sub * substeps),
-         "time.membrane_substeps=" + std::to_string(substeps)},
+        {"cells[0].stretching_stiffness=5e-8", "time.dt=" + formatNumber(sub * substeps),
+         "time.membrane_substeps=" + std::to_string(substeps), "sph.transport_velocity=0"},
         0.4e-6);
     Simulation sim(spec);
     EXPECT_TRUE(sim.advanceTo(3.5e-5));
@@ -109,7 +112,7 @@ TEST(Cells, MembraneSubstepsConvergeAtSecondOrderInTheStep) {
   EXPECT_GT(e4 / e2, 2.8);
   EXPECT_LT(e4 / e2, 5.7);
   // And the split itself is small: below a thousandth of the spacing at 4 sub-steps (measured
-  // 1.1e-4 of it; 2.9e-5 of it with 2).
+  // 6.7e-6 of it; 1.7e-6 of it with 2).
   EXPECT_LT(e4, 1e-3 * 0.4e-6);
 }
 
