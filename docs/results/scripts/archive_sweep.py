@@ -1,0 +1,49 @@
+#!/usr/bin/env python3
+"""Copy the complete runs of a sweep folder into a small folder that can be committed.
+
+    archive_sweep.py SWEEP_DIR ARCHIVE_DIR
+
+The archive is itself a sweep folder. Copied back under a new sweep's --out, it makes
+`rbcflow sweep` skip every variation it holds (their diagnostics.h5 say "complete" for the same
+scene), and `rbcflow report ARCHIVE_DIR` reads it. It keeps sweep.json, each replica set's
+ensemble.h5, and for each complete run its diagnostics.h5 and scene.resolved.toml: about 0.2 MB
+a run instead of 30-60 MB. Frames and checkpoints stay out. A run is deterministic, so
+`rbcflow run RUN/scene.resolved.toml --out RUN --overwrite` rebuilds its frames bit for bit,
+should the report's snapshot strip need them. Runs already in the archive are kept.
+"""
+import json
+import shutil
+import sys
+from pathlib import Path
+
+
+def main() -> int:
+    if len(sys.argv) != 3:
+        print(__doc__, file=sys.stderr)
+        return 2
+    src, dst = Path(sys.argv[1]), Path(sys.argv[2])
+    sweep = json.loads((src / "sweep.json").read_text())
+    dst.mkdir(parents=True, exist_ok=True)
+    copied = 0
+    for v in sweep["variations"]:
+        run = src / v["dir"]
+        # A shared variation's folder is a link the sweep makes itself.
+        if v.get("status") != "complete" or "same_as" in v or run.is_symlink():
+            continue
+        out = dst / v["dir"]
+        out.mkdir(parents=True, exist_ok=True)
+        for name in ("diagnostics.h5", "scene.resolved.toml"):
+            shutil.copy2(run / name, out / name)
+        ensemble = run.parent / "ensemble.h5"
+        if "replica" in v and ensemble.exists():
+            shutil.copy2(ensemble, out.parent / "ensemble.h5")
+        copied += 1
+    # The sweep's record, with the runs' statuses as they were when archived.
+    shutil.copy2(src / "sweep.json", dst / "sweep.json")
+    print(f"{dst}: {copied} complete runs of {len(sweep['variations'])} variations",
+          file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
