@@ -12,6 +12,7 @@ a run instead of 30-60 MB. Frames and checkpoints stay out. A run is determinist
 should the report's snapshot strip need them. Runs already in the archive are kept.
 """
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -27,8 +28,14 @@ def main() -> int:
     copied = 0
     for v in sweep["variations"]:
         run = src / v["dir"]
-        # A shared variation's folder is a link the sweep makes itself.
-        if v.get("status") != "complete" or "same_as" in v or run.is_symlink():
+        # A shared variation's folder is a relative link to the first one's: the same link here.
+        if run.is_symlink():
+            link = dst / v["dir"]
+            if not link.is_symlink():
+                link.parent.mkdir(parents=True, exist_ok=True)
+                link.symlink_to(os.readlink(run), target_is_directory=True)
+            continue
+        if v.get("status") != "complete" or "same_as" in v:
             continue
         out = dst / v["dir"]
         out.mkdir(parents=True, exist_ok=True)
