@@ -137,11 +137,13 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
     }
     plan.studies.push_back({file, stem, r.study.title, r.study.findings});
     for (const Variation& v : r.study.variations) {
-      const fs::path dir = o.studies.size() == 1 ? plan.out / v.name : plan.out / stem / v.name;
+      // DIR/<study>/<variation> for one study or several, so that a later sweep of more studies
+      // into the same DIR finds these runs where it looks.
+      const fs::path dir = plan.out / stem / v.name;
       std::vector<std::string> overrides = v.overrides;
       overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
       // One job per replica: replica r is the scene with lattice seed (its own, after the
-      // overrides) + r, in DIR/<variation>/replica_<r>; a variation of one run is its folder.
+      // overrides) + r, in DIR/<study>/<variation>/replica_<r>; a variation of one run is its folder.
       int base_seed = 0;
       for (int rep = 0; rep < v.replicas; ++rep) {
         SweepJob j;
@@ -402,6 +404,7 @@ class Coordinator {
 
   // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
   void classify() {
+    for (std::size_t i = 0; i < jobs_.size(); ++i) adoptOneStudyFolder(i);
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
       const SweepJob& j = plan_.jobs[i];
       JobRecord& r = jobs_[i];
@@ -423,6 +426,39 @@ class Coordinator {
       }
     }
     for (std::size_t i = 0; i < jobs_.size(); ++i) linkShared(i);
+  }
+
+  // Sweeps of one study before 2026-12-23 wrote DIR/<variation>[/replica_<r>]: such a folder
+  // that holds a run of job i's scene (complete, failed or resumable) is moved to the folder of
+  // the job that runs that scene, so that the run is kept instead of started again.
+  void adoptOneStudyFolder(std::size_t i) {
+    const SweepJob& j = plan_.jobs[i];
+    const SweepJob& runner = plan_.jobs[j.same_as >= 0 ? std::size_t(j.same_as) : i];
+    const fs::path var_before = plan_.out / j.variation;
+    const fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
+    std::error_code ec;
+    if (before == runner.dir || fs::exists(runner.dir, ec) || fs::is_symlink(before, ec)) return;
+    if (inspectRunFolder(before, runner.resolved).kind == FolderState::Fresh) return;
+    fs::create_directories(runner.dir.parent_path(), ec);
+    fs::rename(before, runner.dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "rbcflow sweep: %s: cannot move it to %s (%s); its run starts again\n",
+                   before.c_str(), runner.dir.c_str(), ec.message().c_str());
+      return;
+    }
+    std::fprintf(stderr, "rbcflow sweep: moved %s (the one-study layout of earlier versions) to %s\n",
+                 before.c_str(), runner.dir.c_str());
+    // A replica's old variation folder keeps only the replicas' ensemble, written anew beside
+    // the moved runs once all are complete: it goes when its last replica has moved.
+    if (j.replica >= 0 && !fs::exists(var_before / "replica_0", ec)) {
+      bool others = false;
+      for (const auto& e : fs::directory_iterator(var_before, ec))
+        others = others || e.path().filename().string().rfind("replica_", 0) == 0;
+      if (!others) {
+        fs::remove(var_before / "ensemble.h5", ec);
+        fs::remove(var_before, ec);  // only if nothing else is left in it
+      }
+    }
   }
 
   // A shared variation's folder is a relative link to the first one's.

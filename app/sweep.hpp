@@ -37,14 +37,14 @@ struct SweepJob {
   std::string scene;      // scene file
   std::vector<std::string> overrides;
   double dx = 0;
-  std::filesystem::path dir;  // run folder: DIR/<variation>, or DIR/<study>/<variation>
+  std::filesystem::path dir;  // run folder: DIR/<study>/<variation>[/replica_<r>]
   std::string resolved;       // the resolved scene, less its source comment: what the folder
                               // must hold (sceneIdentity)
   double cost = 0;            // expected particle-steps (fluid lattice x end time / dt: the
                               // fixed step, or the limit at rest)
   int same_as = -1;           // an earlier job with the same resolved scene: its folder is shared
-  int replica = -1;           // its index among its variation's replicas (DIR/<variation>/
-                              // replica_<r>, ensemble.h5 beside them); -1: a variation of one run
+  int replica = -1;           // its index among its variation's replicas (DIR/<study>/
+                              // <variation>/replica_<r>, ensemble.h5 beside them); -1: one run
   // "l2_5", or "l2_5/replica_2" for a replica: what messages and the progress line call it.
   std::string label() const {
     return replica < 0 ? variation : variation + "/replica_" + std::to_string(replica);

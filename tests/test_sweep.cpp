@@ -228,7 +228,7 @@ TEST(Sweep, KilledSweepContinuesWithoutRunningAnyVariationTwiceFromTheStart) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     int running = 0, with_checkpoint = 0;
     for (const char* v : {"l2_3um", "l2_5um", "l2_7um"}) {
-      const fs::path d = dir / "k" / v;
+      const fs::path d = dir / "k" / "spacing" / v;
       if (fs::exists(d / "diagnostics.h5") || fs::exists(d / "diagnostics.h5.part")) ++running;
       if (fs::exists(d / "checkpoint.h5") && !fs::exists(d / "diagnostics.h5")) ++with_checkpoint;
     }
@@ -300,6 +300,36 @@ TEST(Sweep, VariationsOfTheSameSceneRunOnce) {
   EXPECT_EQ(sweep["variations"][1]["status"], "complete");
   EXPECT_TRUE(fs::is_symlink(dir / "out" / "b" / "base_b"));
   EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
+}
+
+// A sweep of one study and a later sweep of it with another into the same folder share its
+// runs (both write DIR/<study>/<variation>); a run in the one-study layout of earlier versions
+// (DIR/<variation>) is moved there, not started again.
+TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
+  const fs::path dir = scratch("layout");
+  std::ofstream(dir / "a.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"x\"\n";
+  std::ofstream(dir / "b.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"y\"\n"
+                                << "set = [\"cells[1].bending_stiffness=1e-9\"]\n";
+  const std::string tail = kCoarse + " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>>" +
+                           (dir / "log").string();
+  const std::string a = kBin + " sweep " + (dir / "a.toml").string();
+  const std::string ab = a + " " + (dir / "b.toml").string();
+  ASSERT_EQ(sh(a + tail), 0) << "see " << dir / "log";
+  ASSERT_TRUE(fs::exists(dir / "out" / "a" / "x" / "diagnostics.h5"));
+  ASSERT_EQ(sh(ab + tail), 0);
+  json sweep = readJson(dir / "out" / "sweep.json");
+  ASSERT_EQ(sweep["variations"].size(), 2u);
+  EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "a/x ran again: " << sweep.dump(1);
+  EXPECT_EQ(sweep["variations"][1]["status"], "complete");
+
+  // The layout of earlier versions: a's run in out/x.
+  fs::rename(dir / "out" / "a" / "x", dir / "out" / "x");
+  ASSERT_EQ(sh(ab + tail), 0);
+  sweep = readJson(dir / "out" / "sweep.json");
+  EXPECT_EQ(sweep["variations"][0]["status"], "complete");
+  EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "the moved run ran again: " << sweep.dump(1);
+  EXPECT_TRUE(fs::exists(dir / "out" / "a" / "x" / "diagnostics.h5"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "x"));
 }
 
 // The velocity of cell `c` in every row of RUN/diagnostics.h5 [m/s].
