@@ -199,6 +199,7 @@ class Simulation {
   std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]
   std::vector<Vec2> ring_a_;             // per membrane node: ring-force acceleration [m/s^2], (n)
   std::vector<Vec2> slow_a_;             // per membrane node: a(n) without the ring's, sub-stepping
+  bool ring_current_ = false;            // ring_a_ is already of the nodes' present positions
   // Per step, what the force stage's pair terms read of a neighbour (forceStage).
   struct PairSource {
     double x, y, vx, vy;  // position [m], velocity v* [m/s]

@@ -41,9 +41,11 @@ void Simulation::ringStage() {
     }
 }
 
-// The ring forces added to the pair terms' accelerations.
+// The ring forces added to the pair terms' accelerations; the last sub-step has already
+// evaluated them at these positions.
 void Simulation::membraneStage() {
-  ringStage();
+  if (!ring_current_) ringStage();
+  ring_current_ = false;
   for (std::size_t i = 0; i < p_.n_membrane; ++i) p_.a[i] += ring_a_[i];
 }
 
@@ -64,6 +66,7 @@ void Simulation::substepMembrane(double dt, int nsub) {
     ringStage();
     for (std::size_t i = 0; i < nm; ++i) p_.v[i] += 0.5 * h * ring_a_[i];
   }
+  ring_current_ = !failure_;
 }
 
 }  // namespace rbcflow
