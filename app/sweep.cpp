@@ -450,7 +450,7 @@ class Coordinator {
                  before.c_str(), runner.dir.c_str());
     // A replica's old variation folder keeps only the replicas' ensemble, written anew beside
     // the moved runs once all are complete: it goes when its last replica has moved.
-    if (j.replica >= 0 && !fs::exists(var_before / "replica_0", ec)) {
+    if (j.replica >= 0) {
       bool others = false;
       for (const auto& e : fs::directory_iterator(var_before, ec))
         others = others || e.path().filename().string().rfind("replica_", 0) == 0;

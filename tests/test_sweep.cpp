@@ -380,8 +380,9 @@ TEST(Replicas, RunWritesEachReplicaAndTheirEnsemble) {
   EXPECT_GE(hi.back(), std::max(u0.back(), u1.back()) * (1 - 1e-12));
 }
 
-// replicas = 2 in a study: each variation is two jobs in DIR/<variation>/replica_<r>, recorded
-// with their index in sweep.json, and ensemble.h5 is written beside them; a rerun runs nothing.
+// replicas = 2 in a study: each variation is two jobs in DIR/<study>/<variation>/replica_<r>,
+// recorded with their index in sweep.json, and ensemble.h5 is written beside them; a rerun runs
+// nothing, also when the replicas are in the one-study layout of earlier versions.
 TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   const fs::path dir = scratch("study_replicas");
   const fs::path study = dir / "s.toml";
@@ -398,21 +399,27 @@ TEST(Replicas, StudyVariationsRunAsReplicasWithAnEnsembleEach) {
   for (const json& v : sweep["variations"]) {
     EXPECT_EQ(v["status"], "complete") << v.dump();
     jobs.insert({v["variation"], v["replica"].get<int>()});
-    EXPECT_EQ(v["dir"], v["variation"].get<std::string>() + "/replica_" +
+    EXPECT_EQ(v["dir"], "s/" + v["variation"].get<std::string>() + "/replica_" +
                             std::to_string(v["replica"].get<int>()));
   }
   EXPECT_EQ(jobs, (std::set<std::pair<std::string, int>>{{"near", 0}, {"near", 1}, {"far", 0}, {"far", 1}}));
   // A variation's own seed is where its replicas' seeds start: far's are 10 and 11, near's 0, 1.
   for (const auto& [variation, r, seed] : std::vector<std::tuple<std::string, int, int>>{
            {"near", 0, 0}, {"near", 1, 1}, {"far", 0, 10}, {"far", 1, 11}}) {
-    std::ifstream scene(dir / "out" / variation / ("replica_" + std::to_string(r)) / "scene.resolved.toml");
+    std::ifstream scene(dir / "out" / "s" / variation / ("replica_" + std::to_string(r)) / "scene.resolved.toml");
     const std::string text((std::istreambuf_iterator<char>(scene)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("lattice_seed = " + std::to_string(seed) + " "), std::string::npos)
         << variation << " replica " << r;
   }
-  EXPECT_TRUE(fs::exists(dir / "out" / "near" / "ensemble.h5"));
-  EXPECT_TRUE(fs::exists(dir / "out" / "far" / "ensemble.h5"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "s" / "near" / "ensemble.h5"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "s" / "far" / "ensemble.h5"));
   ASSERT_EQ(sh(cmd), 0);
+  // The earlier one-study layout of far's replicas (DIR/far/replica_<r>): moved back, not rerun.
+  fs::rename(dir / "out" / "s" / "far", dir / "out" / "far");
+  ASSERT_EQ(sh(cmd), 0);
+  EXPECT_FALSE(fs::exists(dir / "out" / "far"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "s" / "far" / "replica_1" / "diagnostics.h5"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "s" / "far" / "ensemble.h5"));
   const json rerun = readJson(dir / "out" / "sweep.json");  // kept: the loop reads into it
   for (const json& v : rerun["variations"])
     EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump();
