@@ -416,7 +416,8 @@ class Coordinator {
       const bool failed_before = r.record.value("status", "") == "failed";
       if (s.kind == FolderState::Complete) {
         r.status = "complete";
-        if (!r.record.contains("cells")) mergeSummary(i);
+        // The folder's numbers, also over a record left by an interrupted attempt at this run.
+        mergeSummary(i);
       } else if ((s.kind == FolderState::Failed || failed_before) && !o_.retry_failed) {
         r.status = "failed";
         if (s.kind == FolderState::Failed) r.record["cause"] = s.status;

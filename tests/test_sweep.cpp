@@ -322,10 +322,15 @@ TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
   EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "a/x ran again: " << sweep.dump(1);
   EXPECT_EQ(sweep["variations"][1]["status"], "complete");
 
-  // The layout of earlier versions: a's run in out/x.
+  // The layout of earlier versions: a's run in out/x; and a record left by an interrupted
+  // attempt at it (fewer steps), which the complete folder's numbers replace.
   fs::rename(dir / "out" / "a" / "x", dir / "out" / "x");
+  const json steps = sweep["variations"][0]["steps"];
+  sweep["variations"][0]["steps"] = 1;
+  std::ofstream(dir / "out" / "sweep.json") << sweep.dump(1);
   ASSERT_EQ(sh(ab + tail), 0);
   sweep = readJson(dir / "out" / "sweep.json");
+  EXPECT_EQ(sweep["variations"][0]["steps"], steps);
   EXPECT_EQ(sweep["variations"][0]["status"], "complete");
   EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "the moved run ran again: " << sweep.dump(1);
   EXPECT_TRUE(fs::exists(dir / "out" / "a" / "x" / "diagnostics.h5"));
