@@ -440,9 +440,15 @@ class Coordinator {
     std::error_code ec;
     if (before == runner.dir || fs::exists(runner.dir, ec) || fs::is_symlink(before, ec)) return;
     if (inspectRunFolder(before, runner.resolved).kind == FolderState::Fresh) return;
-    fs::create_directories(runner.dir.parent_path(), ec);
-    fs::rename(before, runner.dir, ec);
+    // Through a temporary name, since the new folder may lie inside the old one (a variation
+    // named like its study).
+    const fs::path moving = plan_.out / (".moving_" + j.variation);
+    fs::rename(before, moving, ec);
+    if (!ec) fs::create_directories(runner.dir.parent_path(), ec);
+    if (!ec) fs::rename(moving, runner.dir, ec);
     if (ec) {
+      std::error_code back;
+      if (fs::exists(moving, back)) fs::rename(moving, before, back);  // left where it was
       std::fprintf(stderr, "rbcflow sweep: %s: cannot move it to %s (%s); its run starts again\n",
                    before.c_str(), runner.dir.c_str(), ec.message().c_str());
       return;

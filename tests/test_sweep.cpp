@@ -307,7 +307,8 @@ TEST(Sweep, VariationsOfTheSameSceneRunOnce) {
 // (DIR/<variation>) is moved there, not started again.
 TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
   const fs::path dir = scratch("layout");
-  std::ofstream(dir / "a.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"x\"\n";
+  // Variation a/a: named like its study, so that its old folder holds its new one.
+  std::ofstream(dir / "a.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"a\"\n";
   std::ofstream(dir / "b.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"y\"\n"
                                 << "set = [\"cells[1].bending_stiffness=1e-9\"]\n";
   const std::string tail = kCoarse + " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>>" +
@@ -315,16 +316,18 @@ TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
   const std::string a = kBin + " sweep " + (dir / "a.toml").string();
   const std::string ab = a + " " + (dir / "b.toml").string();
   ASSERT_EQ(sh(a + tail), 0) << "see " << dir / "log";
-  ASSERT_TRUE(fs::exists(dir / "out" / "a" / "x" / "diagnostics.h5"));
+  ASSERT_TRUE(fs::exists(dir / "out" / "a" / "a" / "diagnostics.h5"));
   ASSERT_EQ(sh(ab + tail), 0);
   json sweep = readJson(dir / "out" / "sweep.json");
   ASSERT_EQ(sweep["variations"].size(), 2u);
-  EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "a/x ran again: " << sweep.dump(1);
+  EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "a/a ran again: " << sweep.dump(1);
   EXPECT_EQ(sweep["variations"][1]["status"], "complete");
 
-  // The layout of earlier versions: a's run in out/x; and a record left by an interrupted
+  // The layout of earlier versions: a's run in out/a; and a record left by an interrupted
   // attempt at it (fewer steps), which the complete folder's numbers replace.
-  fs::rename(dir / "out" / "a" / "x", dir / "out" / "x");
+  fs::rename(dir / "out" / "a" / "a", dir / "out" / "old");
+  fs::remove(dir / "out" / "a");
+  fs::rename(dir / "out" / "old", dir / "out" / "a");
   const json steps = sweep["variations"][0]["steps"];
   sweep["variations"][0]["steps"] = 1;
   std::ofstream(dir / "out" / "sweep.json") << sweep.dump(1);
@@ -333,8 +336,8 @@ TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
   EXPECT_EQ(sweep["variations"][0]["steps"], steps);
   EXPECT_EQ(sweep["variations"][0]["status"], "complete");
   EXPECT_EQ(sweep["variations"][0]["starts"].size(), 1u) << "the moved run ran again: " << sweep.dump(1);
-  EXPECT_TRUE(fs::exists(dir / "out" / "a" / "x" / "diagnostics.h5"));
-  EXPECT_FALSE(fs::exists(dir / "out" / "x"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "a" / "a" / "diagnostics.h5"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "a" / "diagnostics.h5"));
 }
 
 // The velocity of cell `c` in every row of RUN/diagnostics.h5 [m/s].
