@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   c_sweep->add_option("study", sweep.studies, "Study files (TOML, see assets/studies)")->required();
   c_sweep->add_option("--out", sweep.out,
                       "Output folder (default: out/<study name>, or out/sweep for several "
-                      "studies); a variation runs in OUT/<variation>, or OUT/<study>/<variation>");
+                      "studies); a variation runs in OUT/<study>/<variation>");
   c_sweep->add_flag("--check", sweep.check_only, "Only check every variation");
   c_sweep->add_option("--threads", sweep.threads, "OpenMP threads per run (default: all cores)")
       ->check(kThreads);
