@@ -306,6 +306,7 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
     r["cause"] = !status.empty() && status != "running"
                      ? status
                      : "exit code " + std::to_string(code) + " (see the sweep's log)";
+  r["version"] = RBCFLOW_VERSION;  // the binary that ran this attempt
   copyRunKeys(r, s);
   return r;
 }
@@ -391,8 +392,18 @@ class Coordinator {
       return;
     }
     if (!old.contains("variations") || !old["variations"].is_array()) return;
+    // A study this sweep does not run keeps its records, so that a sweep of one study into the
+    // folder of several leaves the others' in sweep.json.
+    auto planned = [&](const std::string& study) {
+      return std::any_of(plan_.studies.begin(), plan_.studies.end(),
+                         [&](const SweepStudy& s) { return s.stem == study; });
+    };
+    if (old.contains("studies") && old["studies"].is_array())
+      for (const json& s : old["studies"])
+        if (s.is_object() && !planned(s.value("name", ""))) other_studies_.push_back(s);
     for (const json& v : old["variations"]) {
       if (!v.is_object()) continue;
+      if (!planned(v.value("study", ""))) other_variations_.push_back(v);
       for (std::size_t i = 0; i < jobs_.size(); ++i)
         if (v.value("study", "") == plan_.jobs[i].study &&
             v.value("variation", "") == plan_.jobs[i].variation &&
@@ -734,6 +745,7 @@ class Coordinator {
                               {"name", s.stem},
                               {"title", s.title},
                               {"findings", s.findings}});
+    for (const json& s : other_studies_) j["studies"].push_back(s);
     j["variations"] = json::array();
     double cpu = 0;
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
@@ -758,6 +770,10 @@ class Coordinator {
       if (jobs_[i].status == "running") v["progress"] = jobs_[i].fraction;
       j["variations"].push_back(std::move(v));
     }
+    for (const json& v : other_variations_) {
+      j["variations"].push_back(v);
+      if (!v.contains("same_as")) cpu += v.value("cpu_seconds", 0.0);
+    }
     j["cpu_seconds"] = cpu;
     try {
       writeTextAtomically(plan_.out / "sweep.json", j.dump(2) + "\n");
@@ -781,6 +797,7 @@ class Coordinator {
   const SweepOptions& o_;
   SweepTransport* mpi_;
   std::vector<JobRecord> jobs_;
+  std::vector<json> other_studies_, other_variations_;  // of studies this sweep does not run
   std::vector<Worker> workers_;
   std::set<std::size_t> ran_;  // jobs run in this sweep (their cost counts for the ETA)
   bool tty_;

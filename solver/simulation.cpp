@@ -216,8 +216,8 @@ bool Simulation::step(double dt) {
   // next kick see the predicted v*(n+1) = v(n+1/2) + dt/2 a(n), which makes the velocity-dependent
   // viscous term second order in time (Heun). A wall moves rigidly along a periodic axis only: a
   // flat wall sliding along itself looks the same, and its velocity enters the viscous term.
-  // Plasma and cytoplasm are then shifted by -A h |v|max dt grad C (docs/model.md, particle
-  // shifting), and with the transport velocity they move with v~ = v(n+1/2) + dt_ac/2 a_b(n)
+  // Plasma and cytoplasm are then shifted by -A h U dt grad C, U = sph.expected_speed (Sun et
+  // al. 2017; docs/model.md, particle shifting), and with the transport velocity they move with v~ = v(n+1/2) + dt_ac/2 a_b(n)
   // (Adami et al. 2013, who step at the acoustic limit; dt_ac, that limit at rest, in place of dt
   // keeps the ordering per unit time the same whichever limit sets the step; their extra momentum
   // term div(rho v (v~ - v)) is left out, docs/model.md); membrane nodes move with their velocity
@@ -228,7 +228,7 @@ bool Simulation::step(double dt) {
     StageTimer tm(stages_[kKickDrift]);
     const Vec2 wall_axes(box_.periodic[0] ? 1.0 : 0.0, box_.periodic[1] ? 1.0 : 0.0);
     const std::size_t nm = p_.n_membrane;
-    const double shift = spec_.particle_shifting * d_.h * vmax_ * dt;
+    const double shift = spec_.particle_shifting * d_.h * spec_.expected_speed * dt;
     const bool transport = spec_.transport_velocity > 0 && transport_a_.size() == nf;
     // dt_ac without time.cfl, which only shortens steps: the ordering must not follow it.
     const double transport_tau = 0.5 * d_.limits.acoustic / spec_.cfl;

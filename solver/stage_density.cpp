@@ -16,11 +16,10 @@ namespace rbcflow {
 // kappa_i = -2 / tr(sum_j V_j G_ij r_ij r_ij), which is 1 on a continuum and removes the
 // lattice error of model.md §6. V_j is taken as V_i = 1/sigma_i. Also the concentration
 // gradient grad C_i = dx^2 sum_j grad_i W_ij of the particle shifting (docs/model.md), over every
-// neighbour: zero on a full lattice, pointing towards crowded neighbours. It is kept only where
-// the lattice rows must merge and split, across a stenosis' constriction and a support either
-// side of it, and not within two supports of a cell's bounding box: next to a membrane the gap
-// the repulsion keeps open is part of the equilibrium, and shifting the fluid that sees it
-// pushes that fluid into the membrane.
+// neighbour: zero on a full lattice, pointing towards crowded neighbours, times a weight that
+// keeps it only where the lattice rows must merge and split, across a stenosis' constriction,
+// and not next to a cell: there the gap the repulsion keeps open is part of the equilibrium,
+// and shifting the fluid that sees it pushes that fluid into the membrane.
 void Simulation::densityStage() {
   constexpr std::size_t B = NeighborList::kBlock;
   const std::size_t nf = p_.n_fluid;
@@ -40,25 +39,34 @@ void Simulation::densityStage() {
   float* PG = pair_g_.data();
   grad_c_.resize(nf);
   const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
-  const double shift_reach = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0
-                                 ? 0.5 * spec_.stenosis_length + d_.support
-                                 : -1.0;
-  // Bounding boxes of the cells (unwrapped around their first node), widened by two supports.
+  // The shifting's weight: 1 across the constriction and a support either side of it, 0 beyond
+  // two supports; 0 within two supports of a cell's bounding box (unwrapped around its first
+  // node) and 1 beyond three. Between, it rises smoothly (3s^2 - 2s^3), so that no particle
+  // shifted towards its sparse side meets an unshifted wall of fluid at a sharp edge.
+  const bool shifting = spec_.stenosis_throat > 0 && spec_.particle_shifting > 0;
+  const double half_zone = 0.5 * spec_.stenosis_length + d_.support;
   std::vector<std::pair<Vec2, Vec2>> cell_boxes;
-  if (shift_reach > 0)
+  if (shifting)
     for (const Cell& c : cells_) {
       const std::vector<Vec2> u = unwrappedNodes(c);
       Vec2 lo = u[0], hi = u[0];
       for (const Vec2& q : u) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-      const Vec2 margin = Vec2::Constant(2 * d_.support);
-      cell_boxes.emplace_back(lo - margin, hi + margin);
+      cell_boxes.emplace_back(lo, hi);
     }
-  auto nearCell = [&](const Vec2& x) {
+  auto rise = [](double s) {
+    s = std::clamp(s, 0.0, 1.0);
+    return s * s * (3.0 - 2.0 * s);
+  };
+  auto shiftWeight = [&](const Vec2& x, double u) {
+    double w = 1.0 - rise((std::abs(u) - half_zone) / d_.support);
     for (const auto& [lo, hi] : cell_boxes) {
-      const Vec2 q = lo + box_.separation(x, lo);
-      if ((q.array() >= lo.array()).all() && (q.array() <= hi.array()).all()) return true;
+      if (w == 0) break;
+      // Distance from the box, on the periodic image of x nearest to the box's centre.
+      const Vec2 c = 0.5 * (lo + hi), q = c + box_.separation(x, c);
+      const Vec2 out = (lo - q).cwiseMax(q - hi).cwiseMax(Vec2::Zero());
+      w *= rise((out.norm() - 2 * d_.support) / d_.support);
     }
-    return false;
+    return w;
   };
   const MinImage mi(box_);
   // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
@@ -116,8 +124,8 @@ void Simulation::densityStage() {
           }
         }
         const double u = mi.x(xi[l] - spec_.stenosis_center);
-        const bool shifted = kShift && std::abs(u) < shift_reach && !nearCell(p_.x[i]);
-        grad_c_[i] = shifted ? Vec2(gc_scale * gcx[l], gc_scale * gcy[l]) : Vec2::Zero();
+        const double w = kShift ? shiftWeight(p_.x[i], u) : 0.0;
+        grad_c_[i] = w > 0 ? Vec2(w * gc_scale * gcx[l], w * gc_scale * gcy[l]) : Vec2::Zero();
         const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
         p_.rho[i] = p_.mass[i] * sw;
         p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
@@ -125,7 +133,7 @@ void Simulation::densityStage() {
       }
     }
   };
-  if (shift_reach > 0) blocks(std::true_type{});
+  if (shifting) blocks(std::true_type{});
   else blocks(std::false_type{});
   // sph.density = "membrane_from_fluid": a membrane node takes the pressure of the plasma and
   // cytoplasm around it, as a wall particle does, and the Tait density of that pressure. Its

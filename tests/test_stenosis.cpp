@@ -115,7 +115,7 @@ TEST(Stenosis, FluxThroughTheThroatEqualsTheFluxInTheWideChannel) {
   // Samples every 1 us over 40 us. Sound sloshes through the periodic channel with period
   // L / c0 = 2.6 us and makes the instantaneous ratio swing by about 10 %; the average over
   // 15 periods, and the spread of particle volumes in a 2 dx slab (about 30 particles across),
-  // leave a residual below 1 % (measured: 0.999); 3 % is the "few percent" of a mass balance
+  // leave a residual below 1 % (measured: 1.003); 3 % is the "few percent" of a mass balance
   // over discrete slabs.
   double wide = 0, throat = 0, max_dev = 0;
   for (int k = 1; k <= 40; ++k) {
@@ -128,7 +128,7 @@ TEST(Stenosis, FluxThroughTheThroatEqualsTheFluxInTheWideChannel) {
   EXPECT_NEAR(throat / wide, 1.0, 0.03);
   EXPECT_EQ(sim.leaks(), 0u);
   // The drive alone spans dP / (rho0 c0^2) = 0.33 % of density; the rows of particles that merge
-  // where the walls converge add local disorder (measured 1.05 % at most over 41-80 us). 1.5 %
+  // where the walls converge add local disorder (measured 1.14 % at most over 41-80 us). 1.5 %
   // keeps that margin and catches the clumping returning: without shifting the same run passes
   // 8 % and fails the watchdog at 28.7 us.
   EXPECT_LT(max_dev, 0.015);
