@@ -415,7 +415,7 @@ class Coordinator {
 
   // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
   void classify() {
-    for (std::size_t i = 0; i < jobs_.size(); ++i) adoptOneStudyFolder(i);
+    adoptOneStudyFolders();
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
       const SweepJob& j = plan_.jobs[i];
       JobRecord& r = jobs_[i];
@@ -441,41 +441,65 @@ class Coordinator {
   }
 
   // Sweeps of one study before 2026-12-23 wrote DIR/<variation>[/replica_<r>]: such a folder
-  // that holds a run of job i's scene (complete, failed or resumable) is moved to the folder of
-  // the job that runs that scene, so that the run is kept instead of started again.
-  void adoptOneStudyFolder(std::size_t i) {
-    const SweepJob& j = plan_.jobs[i];
-    const SweepJob& runner = plan_.jobs[j.same_as >= 0 ? std::size_t(j.same_as) : i];
-    const fs::path var_before = plan_.out / j.variation;
-    const fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
+  // that holds a run of a job's scene (complete, failed or resumable) is moved to the folder of
+  // the job that runs that scene, so that the run is kept instead of started again. In two
+  // passes: every such folder first to a temporary name, then each into its place, since a new
+  // folder may lie inside an old one (a variation named like its study: DIR/s becomes DIR/s/s,
+  // and DIR/s/<other> must not land inside the old run).
+  void adoptOneStudyFolders() {
+    struct Move {
+      std::size_t job;
+      fs::path before, moving;
+    };
+    std::vector<Move> moves;
     std::error_code ec;
-    if (before == runner.dir || fs::exists(runner.dir, ec) || fs::is_symlink(before, ec)) return;
-    if (inspectRunFolder(before, runner.resolved).kind == FolderState::Fresh) return;
-    // Through a temporary name, since the new folder may lie inside the old one (a variation
-    // named like its study).
-    const fs::path moving = plan_.out / (".moving_" + j.variation);
-    fs::rename(before, moving, ec);
-    if (!ec) fs::create_directories(runner.dir.parent_path(), ec);
-    if (!ec) fs::rename(moving, runner.dir, ec);
-    if (ec) {
-      std::error_code back;
-      if (fs::exists(moving, back)) fs::rename(moving, before, back);  // left where it was
-      std::fprintf(stderr, "rbcflow sweep: %s: cannot move it to %s (%s); its run starts again\n",
-                   before.c_str(), runner.dir.c_str(), ec.message().c_str());
-      return;
-    }
-    std::fprintf(stderr, "rbcflow sweep: moved %s (the one-study layout of earlier versions) to %s\n",
-                 before.c_str(), runner.dir.c_str());
-    // A replica's old variation folder keeps only the replicas' ensemble, written anew beside
-    // the moved runs once all are complete: it goes when its last replica has moved.
-    if (j.replica >= 0) {
-      bool others = false;
-      for (const auto& e : fs::directory_iterator(var_before, ec))
-        others = others || e.path().filename().string().rfind("replica_", 0) == 0;
-      if (!others) {
-        fs::remove(var_before / "ensemble.h5", ec);
-        fs::remove(var_before, ec);  // only if nothing else is left in it
+    for (std::size_t i = 0; i < jobs_.size(); ++i) {
+      const SweepJob& j = plan_.jobs[i];
+      const SweepJob& runner = plan_.jobs[j.same_as >= 0 ? std::size_t(j.same_as) : i];
+      const fs::path var_before = plan_.out / j.variation;
+      const fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
+      if (before == runner.dir || fs::exists(runner.dir, ec) || fs::is_symlink(before, ec)) continue;
+      if (std::any_of(moves.begin(), moves.end(), [&](const Move& m) {
+            return plan_.jobs[m.job].dir == runner.dir;
+          }))
+        continue;  // a shared run: its folder is already on its way
+      if (inspectRunFolder(before, runner.resolved).kind == FolderState::Fresh) continue;
+      const fs::path moving = plan_.out / (".moving_" + std::to_string(i));
+      fs::rename(before, moving, ec);
+      if (ec) {
+        std::fprintf(stderr, "rbcflow sweep: %s: cannot move it to %s (%s); its run starts again\n",
+                     before.c_str(), runner.dir.c_str(), ec.message().c_str());
+        continue;
       }
+      moves.push_back({j.same_as >= 0 ? std::size_t(j.same_as) : i, before, moving});
+      // A replica's old variation folder keeps only the replicas' ensemble, written anew beside
+      // the moved runs once all are complete: it goes when its last replica has moved.
+      if (j.replica >= 0) {
+        bool others = false;
+        for (fs::directory_iterator e(var_before, ec), end; !ec && e != end; e.increment(ec))
+          others = others || e->path().filename().string().rfind("replica_", 0) == 0;
+        if (!ec && !others) {
+          fs::remove(var_before / "ensemble.h5", ec);
+          fs::remove(var_before, ec);  // only if nothing else is left in it
+        }
+      }
+    }
+    for (const Move& m : moves) {
+      const fs::path& to = plan_.jobs[m.job].dir;
+      fs::create_directories(to.parent_path(), ec);
+      if (!ec) fs::rename(m.moving, to, ec);
+      if (ec) {
+        // Back where it was if that place is free, else left under its temporary name.
+        std::error_code back;
+        fs::create_directories(m.before.parent_path(), back);
+        if (!fs::exists(m.before, back)) fs::rename(m.moving, m.before, back);
+        std::fprintf(stderr, "rbcflow sweep: %s: cannot move it to %s (%s); left in %s, and its "
+                     "run starts again\n", m.before.c_str(), to.c_str(), ec.message().c_str(),
+                     fs::exists(m.moving, back) ? m.moving.c_str() : m.before.c_str());
+        continue;
+      }
+      std::fprintf(stderr, "rbcflow sweep: moved %s (the one-study layout of earlier versions) to %s\n",
+                   m.before.c_str(), to.c_str());
     }
   }
 
@@ -656,6 +680,7 @@ class Coordinator {
     r.record["cpu_seconds"] = r.record.value("cpu_seconds", 0.0) +
                               result.value("wall_seconds", 0.0) * threadsOf(w);
     r.record["starts"].push_back(result.value("start", "fresh"));
+    r.record["versions"].push_back(result.value("version", ""));  // the binary of each start
     copyRunKeys(r.record, result);
     r.record["exit_code"] = result.value("exit_code", -1);
     if (result.contains("cause")) r.record["cause"] = result["cause"];

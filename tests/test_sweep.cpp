@@ -340,6 +340,48 @@ TEST(Sweep, OneStudyAndThenSeveralIntoOneFolderRunNothingTwice) {
   EXPECT_FALSE(fs::exists(dir / "out" / "a" / "diagnostics.h5"));
 }
 
+// The old layout of a study s whose first variation o is not named like it: out/o and out/s.
+// Moved one after the other, out/s/o would land inside the old run folder out/s and be buried
+// in out/s/s when that moves; both must reach their places and run nothing again. A sweep of
+// another study into the same folder then keeps their records in sweep.json.
+TEST(Sweep, OldLayoutWithAVariationNamedLikeItsStudyMovesEveryRunIntoPlace) {
+  const fs::path dir = scratch("layout_two");
+  std::ofstream(dir / "s.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"o\"\n"
+                                << "set = [\"cells[1].bending_stiffness=1e-9\"]\n"
+                                << "[[variation]]\nname = \"s\"\n";
+  std::ofstream(dir / "t.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"z\"\n";
+  const std::string tail = kCoarse + " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>>" +
+                           (dir / "log").string();
+  const std::string s = kBin + " sweep " + (dir / "s.toml").string();
+  ASSERT_EQ(sh(s + tail), 0) << "see " << dir / "log";
+  const fs::path out = dir / "out";
+  fs::rename(out / "s" / "o", out / "o");
+  fs::rename(out / "s" / "s", out / "old");
+  fs::remove(out / "s");
+  fs::rename(out / "old", out / "s");
+  ASSERT_EQ(sh(s + tail), 0);
+  json sweep = readJson(out / "sweep.json");
+  ASSERT_EQ(sweep["variations"].size(), 2u);
+  for (const json& v : sweep["variations"]) {
+    EXPECT_EQ(v["status"], "complete") << v.dump(1);
+    EXPECT_EQ(v["starts"].size(), 1u) << "ran again: " << v.dump(1);
+    EXPECT_EQ(v["versions"], json::array({sweep["version"]})) << "each start names its binary";
+  }
+  EXPECT_TRUE(fs::exists(out / "s" / "o" / "diagnostics.h5"));
+  EXPECT_TRUE(fs::exists(out / "s" / "s" / "diagnostics.h5"));
+  EXPECT_FALSE(fs::exists(out / "s" / "s" / "o"));
+  EXPECT_FALSE(fs::exists(out / "s" / "diagnostics.h5"));
+
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "t.toml").string() + tail), 0);
+  sweep = readJson(out / "sweep.json");
+  ASSERT_EQ(sweep["variations"].size(), 3u) << sweep.dump(1);
+  ASSERT_EQ(sweep["studies"].size(), 2u) << sweep.dump(1);
+  std::set<std::string> names;
+  for (const json& v : sweep["variations"])
+    names.insert(v["study"].get<std::string>() + "/" + v["variation"].get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"s/o", "s/s", "t/z"}));
+}
+
 // The velocity of cell `c` in every row of RUN/diagnostics.h5 [m/s].
 std::vector<double> velocities(const fs::path& run, int c) {
   H5::H5File f((run / "diagnostics.h5").string(), H5F_ACC_RDONLY);
