@@ -410,7 +410,7 @@ std::vector<ParamInfo> buildTable() {
                   .range(closed(0.0, 10.0))
                   .byDefault("4.0")
                   .doc("particle shifting coefficient A where a stenosis narrows the channel: "
-                       "dr = -A h |v|max dt grad C (Sun et al. 2017: A = 4); 0 = off")
+                       "dr = -A h U dt grad C, U = expected_speed (Sun et al. 2017: A = 4); 0 = off")
                   .field([](auto& s) -> auto& { return s.particle_shifting; }));
   t.push_back(Entry("sph.transport_velocity", ParamType::Double, "-")
                   .range(closed(0.0, 1.0))
