@@ -406,9 +406,12 @@ class Coordinator {
       if (!planned(v.value("study", ""))) other_variations_.push_back(v);
       for (std::size_t i = 0; i < jobs_.size(); ++i)
         if (v.value("study", "") == plan_.jobs[i].study &&
-            v.value("variation", "") == plan_.jobs[i].variation &&
-            v.value("replica", -1) == plan_.jobs[i].replica)
-          jobs_[i].record = v;
+            v.value("variation", "") == plan_.jobs[i].variation) {
+          // A study that gained replicas: its one run's record goes to replica 0 (its scene).
+          const int r = v.value("replica", -1), want = plan_.jobs[i].replica;
+          if (r == want || (r < 0 && want == 0 && !jobs_[i].record.contains("study")))
+            jobs_[i].record = v;
+        }
     }
     for (JobRecord& r : jobs_) r.record.erase("progress");  // "status" says what failed before
   }
@@ -440,12 +443,15 @@ class Coordinator {
     for (std::size_t i = 0; i < jobs_.size(); ++i) linkShared(i);
   }
 
-  // Sweeps of one study before 2026-12-23 wrote DIR/<variation>[/replica_<r>]: such a folder
-  // that holds a run of a job's scene (complete, failed or resumable) is moved to the folder of
-  // the job that runs that scene, so that the run is kept instead of started again. In two
-  // passes: every such folder first to a temporary name, then each into its place, since a new
-  // folder may lie inside an old one (a variation named like its study: DIR/s becomes DIR/s/s,
-  // and DIR/s/<other> must not land inside the old run).
+  // Runs kept from an earlier layout of the folder, moved to the folder of the job that runs
+  // their scene (complete, failed or resumable), so that they are not started again:
+  // - sweeps of one study before 2026-12-23 wrote DIR/<variation>[/replica_<r>];
+  // - a study that gained replicas: its one run DIR/<study>/<variation> becomes replica_0, whose
+  //   scene it is (lattice seed 0), and a shared variation's link there goes, to be made again
+  //   per replica.
+  // In two passes: every such folder first to a temporary name, then each into its place, since
+  // a new folder may lie inside an old one (a variation named like its study: DIR/s becomes
+  // DIR/s/s, and DIR/s/<other> must not land inside the old run).
   void adoptOneStudyFolders() {
     struct Move {
       std::size_t job;
@@ -457,13 +463,22 @@ class Coordinator {
       const SweepJob& j = plan_.jobs[i];
       const SweepJob& runner = plan_.jobs[j.same_as >= 0 ? std::size_t(j.same_as) : i];
       const fs::path var_before = plan_.out / j.variation;
-      const fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
-      if (before == runner.dir || fs::exists(runner.dir, ec) || fs::is_symlink(before, ec)) continue;
+      const fs::path var_dir = j.dir.parent_path();  // DIR/<study>/<variation> for a replica
+      if (j.replica >= 0 && fs::is_symlink(var_dir, ec)) fs::remove(var_dir, ec);
+      if (fs::exists(runner.dir, ec)) continue;
       if (std::any_of(moves.begin(), moves.end(), [&](const Move& m) {
             return plan_.jobs[m.job].dir == runner.dir;
           }))
         continue;  // a shared run: its folder is already on its way
-      if (inspectRunFolder(before, runner.resolved).kind == FolderState::Fresh) continue;
+      fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
+      auto holdsRun = [&](const fs::path& d) {
+        return d != runner.dir && !fs::is_symlink(d, ec) &&
+               inspectRunFolder(d, runner.resolved).kind != FolderState::Fresh;
+      };
+      if (!holdsRun(before)) {
+        if (j.replica != 0 || !holdsRun(var_dir)) continue;
+        before = var_dir;
+      }
       const fs::path moving = plan_.out / (".moving_" + std::to_string(i));
       fs::rename(before, moving, ec);
       if (ec) {

@@ -382,6 +382,54 @@ TEST(Sweep, OldLayoutWithAVariationNamedLikeItsStudyMovesEveryRunIntoPlace) {
   EXPECT_EQ(names, (std::set<std::string>{"s/o", "s/s", "t/z"}));
 }
 
+// Studies that gain replicas after their one runs completed: each one run is the scene of
+// replica 0 (lattice seed 0) and becomes it, keeping its record; a variation of another study
+// that shared it (a link) shares replica r of it instead. Nothing runs twice.
+TEST(Replicas, StudyThatGainsReplicasKeepsItsOneRunsAsReplicaZero) {
+  const fs::path dir = scratch("gain_replicas");
+  auto write = [&](const std::string& replicas) {
+    std::ofstream(dir / "a.toml") << replicas << "scene = \"" << kScene
+                                  << "\"\n[[variation]]\nname = \"x\"\n[[variation]]\nname = \"y\"\n"
+                                  << "set = [\"cells[1].bending_stiffness=1e-9\"]\n";
+    std::ofstream(dir / "b.toml") << replicas << "scene = \"" << kScene
+                                  << "\"\n[[variation]]\nname = \"base\"\n";
+  };
+  const fs::path out = dir / "out";
+  const std::string cmd = kBin + " sweep " + (dir / "a.toml").string() + " " +
+                          (dir / "b.toml").string() + kCoarse + " --set time.end=1e-5 --out " +
+                          out.string() + " 2>>" + (dir / "log").string();
+  write("");
+  ASSERT_EQ(sh(cmd), 0) << "see " << dir / "log";
+  ASSERT_TRUE(fs::is_symlink(out / "b" / "base"));
+  const json before = readJson(out / "sweep.json");
+  write("replicas = 2\n");
+  ASSERT_EQ(sh(cmd), 0) << "see " << dir / "log";
+  const json sweep = readJson(out / "sweep.json");
+  std::map<std::string, json> runs;
+  for (const json& v : sweep["variations"])
+    runs[v["study"].get<std::string>() + "/" + v["variation"].get<std::string>() + "/" +
+         std::to_string(v.value("replica", -1))] = v;
+  ASSERT_EQ(runs.size(), 6u) << sweep.dump(1);
+  for (const char* kept : {"a/x/0", "a/y/0"}) {
+    EXPECT_EQ(runs[kept]["status"], "complete") << kept;
+    EXPECT_EQ(runs[kept]["starts"].size(), 1u) << kept << " ran again: " << runs[kept].dump(1);
+  }
+  EXPECT_EQ(runs["a/x/0"]["steps"], before["variations"][0]["steps"]);
+  for (const char* added : {"a/x/1", "a/y/1"}) {
+    EXPECT_EQ(runs[added]["status"], "complete") << added;
+    EXPECT_EQ(runs[added]["starts"], json::array({"fresh"})) << added;
+  }
+  EXPECT_EQ(runs["b/base/0"]["same_as"], "a/x/replica_0");
+  EXPECT_EQ(runs["b/base/1"]["same_as"], "a/x/replica_1");
+  EXPECT_TRUE(fs::exists(out / "a" / "x" / "replica_0" / "diagnostics.h5"));
+  EXPECT_FALSE(fs::exists(out / "a" / "x" / "diagnostics.h5"));
+  EXPECT_FALSE(fs::exists(out / "a" / "x" / "replica_0" / "replica_0"));
+  EXPECT_TRUE(fs::exists(out / "a" / "x" / "ensemble.h5"));
+  EXPECT_FALSE(fs::is_symlink(out / "b" / "base"));
+  EXPECT_TRUE(fs::is_symlink(out / "b" / "base" / "replica_1"));
+  EXPECT_TRUE(fs::exists(out / "b" / "base" / "replica_1" / "diagnostics.h5"));
+}
+
 // The velocity of cell `c` in every row of RUN/diagnostics.h5 [m/s].
 std::vector<double> velocities(const fs::path& run, int c) {
   H5::H5File f((run / "diagnostics.h5").string(), H5F_ACC_RDONLY);
