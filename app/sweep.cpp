@@ -513,7 +513,7 @@ class Coordinator {
                      fs::exists(m.moving, back) ? m.moving.c_str() : m.before.c_str());
         continue;
       }
-      std::fprintf(stderr, "rbcflow sweep: moved %s (the one-study layout of earlier versions) to %s\n",
+      std::fprintf(stderr, "rbcflow sweep: moved %s (an earlier layout of this folder) to %s\n",
                    m.before.c_str(), to.c_str());
     }
   }
