@@ -372,8 +372,14 @@ int reportCommand(const ReportOptions& o) {
       const json& v = s.records[i];
       std::string set;
       for (const auto& x : v.value("set", json::array())) set += (set.empty() ? "" : "<br>") + esc(x.get<std::string>());
+      // Each start with the binary that made it, where the sweep recorded it.
       std::string starts;
-      for (const auto& x : v.value("starts", json::array())) starts += (starts.empty() ? "" : "; ") + x.get<std::string>();
+      const json st = v.value("starts", json::array()), ver = v.value("versions", json::array());
+      for (std::size_t k = 0; k < st.size(); ++k) {
+        starts += (starts.empty() ? "" : "; ") + st[k].get<std::string>();
+        if (k < ver.size() && ver[k].is_string() && !ver[k].get<std::string>().empty())
+          starts += " (" + ver[k].get<std::string>() + ")";
+      }
       if (v.contains("same_as")) starts = "the same run as " + v.value("same_as", "");
       const std::string label = v.value("variation", "") +
                                 (v.contains("replica") ? " replica " + std::to_string(v.value("replica", 0)) : "");

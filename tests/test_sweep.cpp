@@ -611,6 +611,8 @@ TEST(Report, OpensInAHeadlessBrowserWithEveryImageAndFinding) {
        p = html.find("<tr class=\"finding\">", p + 1))
     ++rows;
   EXPECT_EQ(rows, n);
+  // The runs table names the binary of each start.
+  EXPECT_NE(html.find("fresh (rbcflow "), std::string::npos);
   // And a screenshot of it, as a reader would see it.
   ASSERT_EQ(sh(chromium + "--window-size=1200,2000 --screenshot=" + (dir / "page.png").string() +
                " file://" + (dir / "page" / "r.html").string() + " >/dev/null 2>&1"), 0);
