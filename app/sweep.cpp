@@ -418,7 +418,7 @@ class Coordinator {
 
   // Each job's state from its folder: complete runs are skipped, failed ones kept as failed.
   void classify() {
-    adoptOneStudyFolders();
+    adoptEarlierLayouts();
     for (std::size_t i = 0; i < jobs_.size(); ++i) {
       const SweepJob& j = plan_.jobs[i];
       JobRecord& r = jobs_[i];
@@ -452,7 +452,7 @@ class Coordinator {
   // In two passes: every such folder first to a temporary name, then each into its place, since
   // a new folder may lie inside an old one (a variation named like its study: DIR/s becomes
   // DIR/s/s, and DIR/s/<other> must not land inside the old run).
-  void adoptOneStudyFolders() {
+  void adoptEarlierLayouts() {
     struct Move {
       std::size_t job;
       fs::path before, moving;
@@ -489,7 +489,7 @@ class Coordinator {
       moves.push_back({j.same_as >= 0 ? std::size_t(j.same_as) : i, before, moving});
       // A replica's old variation folder keeps only the replicas' ensemble, written anew beside
       // the moved runs once all are complete: it goes when its last replica has moved.
-      if (j.replica >= 0) {
+      if (j.replica >= 0 && before != var_dir) {
         bool others = false;
         for (fs::directory_iterator e(var_before, ec), end; !ec && e != end; e.increment(ec))
           others = others || e->path().filename().string().rfind("replica_", 0) == 0;
