@@ -120,8 +120,10 @@ std::string assetScene(const char* name) {
 // to the wall time per 0.01 ms and for the paper's 0.4 ms run. From rest the neighbour lists are
 // rebuilt less often than in the developed flow, so the projection is a little optimistic.
 // A timing's per-stage fields: "stages" (seconds), "stage_ns_per_particle_step" (nanoseconds
-// per fluid particle-step, the unit of the speed targets) and "pairs_per_particle" (neighbour
-// list entries, skin included and each pair listed from both sides, per fluid particle).
+// per fluid particle-step, the unit of the speed targets), "pairs_per_particle" (the particle
+// pairs the fluid pair passes evaluate per fluid particle, each pair once: 16 per cluster pair,
+// the skin, padding and cluster corners included) and "list_pairs_per_particle" (Verlet list
+// entries per fluid particle: the membrane and wall neighbours the other stages read).
 void addStageFields(nlohmann::json& j, const Simulation& sim, int steps) {
   const double nf = static_cast<double>(sim.particles().n_fluid);
   nlohmann::json stages = nlohmann::json::object(), ns = nlohmann::json::object();
@@ -131,7 +133,8 @@ void addStageFields(nlohmann::json& j, const Simulation& sim, int steps) {
   }
   j["stages"] = stages;
   j["stage_ns_per_particle_step"] = ns;
-  j["pairs_per_particle"] = double(sim.neighbors().pairs()) / nf;
+  j["pairs_per_particle"] = double(sim.clusterPairs().pairs() * ClusterPairs::kLanes) / nf;
+  j["list_pairs_per_particle"] = double(sim.neighbors().pairs()) / nf;
 }
 
 std::vector<nlohmann::json> capillaryTiming(int threads, int steps) {
@@ -320,7 +323,9 @@ int benchCommand(const BenchOptions& o) {
       for (const StageTime& st : sim.stageTimes())
         std::printf("  %-14s %8.4f s  %5.1f %%  %6.1f ns/particle-step\n", st.name, st.seconds,
                     100 * st.seconds / wall, 1e9 * st.seconds / (nf * o.steps));
-      std::printf("  %.1f listed pairs per fluid particle\n", pairs_per_particle);
+      std::printf("  %.1f pairs per fluid particle in the pair passes (cluster pairs of 4 x 4, "
+                  "each pair once)\n",
+                  pairs_per_particle);
     }
     std::fflush(stdout);
 

@@ -7,6 +7,7 @@ add_library(rbcflow_solver
   h5_fields.cpp
   membrane.cpp
   neighbor_list.cpp
+  cluster_pairs.cpp
   scene_params.cpp
   scene_parse.cpp
   scene_check.cpp

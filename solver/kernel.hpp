@@ -72,8 +72,8 @@ namespace rbcflow {
 // gradient of CubicSpline2D::pressureGradFactor (grad W = sigma/h^2 f r), for the pressure term
 // and the shifting gradient; and g = q^2 / (q^2 + e2) times the true (1/r) dW/dr (the Morris
 // factor r.grad W / (r^2 + eta^2), same units). All three vanish for q >= 2. T = float gives
-// 8 lanes per 256-bit vector and a faster root and division; its rounding (6e-8 relative) is
-// far below the weak compressibility's own pressure noise (docs/model.md, "Kernel terms in
+// 16 lanes per 512-bit vector and a faster root and division; its rounding (6e-8 relative) is
+// far below the weak compressibility's own pressure noise (docs/model.md, "Pair arithmetic in
 // single precision").
 template <class T>
 inline void cubicSplineTerms(T q2, T e2, T& w, T& f, T& g) {

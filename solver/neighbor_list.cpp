@@ -29,7 +29,7 @@ struct CellGrid {
 }  // namespace
 
 void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box,
-                         double r_list) {
+                         double r_list, std::size_t n_full) {
   const std::size_t n = x.size();
 
   // Size the grid: periodic axes span the box exactly, other axes the particles' extent.
@@ -78,20 +78,22 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
     for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
 
-  // Visit the candidate neighbours of i in a fixed order; fluid i sees all, wall i sees fluid.
+  // Visit the candidate neighbours of i in a fixed order: i < n_full sees all, other fluid i
+  // sees [0, n_full) and walls, wall i sees fluid.
   const double r2max = r_list * r_list;
   auto forEachNeighbor = [&](std::size_t i, auto&& emit) {
     const int cx = static_cast<int>(cell_of[i] % g.n[0]);
     const int cy = static_cast<int>(cell_of[i] / g.n[0]);
     int ax[3], ay[3];
     const int nxs = g.around(cx, 0, ax), nys = g.around(cy, 1, ay);
-    const bool fluid_i = i < n_fluid;
+    const bool fluid_i = i < n_fluid, full_i = i < n_full;
     for (int b = 0; b < nys; ++b)
       for (int a = 0; a < nxs; ++a) {
         const int c = ay[b] * g.n[0] + ax[a];
         for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
           const std::uint32_t j = items[k];
-          if (j == i || (!fluid_i && j >= n_fluid)) continue;
+          if (j == i || (!fluid_i && j >= n_fluid) || (fluid_i && !full_i && j >= n_full && j < n_fluid))
+            continue;
           if (box.separation(x[i], x[j]).squaredNorm() < r2max) emit(j);
         }
       }
@@ -120,39 +122,13 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
         nbr_.data());
   }
 
-  // Blocked copy of the fluid part of every fluid list.
-  const std::size_t nb = (n_fluid + kBlock - 1) / kBlock;
-  block_begin_.assign(nb + 1, 0);
-  for (std::size_t b = 0; b < nb; ++b) {
-    std::size_t len = 0;
-    for (std::size_t l = 0; l < kBlock; ++l) {
-      const std::size_t i = std::min(b * kBlock + l, n_fluid - 1);
-      len = std::max<std::size_t>(len, wall_begin_[i] - offsets_[i]);
-    }
-    block_begin_[b + 1] = block_begin_[b] + len * kBlock;
-  }
-  block_pairs_ = std::vector<std::uint32_t>(block_begin_[nb]);
-#pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < nb; ++b) {
-    const std::size_t len = (block_begin_[b + 1] - block_begin_[b]) / kBlock;
-    for (std::size_t l = 0; l < kBlock; ++l) {
-      const std::size_t i = std::min(b * kBlock + l, n_fluid - 1);
-      const std::size_t count = wall_begin_[i] - offsets_[i];
-      for (std::size_t r = 0; r < len; ++r)
-        block_pairs_[block_begin_[b] + r * kBlock + l] =
-            r < count ? nbr_[offsets_[i] + r] : static_cast<std::uint32_t>(i);
-    }
-  }
-
   x_at_build_ = x;
   ++builds_;
 }
 
 std::size_t NeighborList::memoryBytes() const {
   return offsets_.capacity() * sizeof(std::uint32_t) + nbr_.capacity() * sizeof(std::uint32_t) +
-         wall_begin_.capacity() * sizeof(std::uint32_t) +
-         block_begin_.capacity() * sizeof(std::size_t) +
-         block_pairs_.capacity() * sizeof(std::uint32_t) + x_at_build_.capacity() * sizeof(Vec2);
+         wall_begin_.capacity() * sizeof(std::uint32_t) + x_at_build_.capacity() * sizeof(Vec2);
 }
 
 bool NeighborList::needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const {

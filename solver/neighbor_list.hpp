@@ -13,8 +13,14 @@ namespace rbcflow {
 
 class NeighborList {
  public:
-  // Every fluid particle lists all particles within r_list; a wall particle lists fluid only.
-  void build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box, double r_list);
+  // Particles [0, n_full) (membrane nodes) list every particle within r_list; the other fluid
+  // particles [n_full, n_fluid) list only the particles [0, n_full) and the walls (their
+  // fluid-fluid pairs are the cluster pairs' of ClusterPairs); a wall particle lists fluid only.
+  void build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box, double r_list,
+             std::size_t n_full);
+  void build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box, double r_list) {
+    build(x, n_fluid, box, r_list, n_fluid);
+  }
 
   // True when the largest displacement since the last build exceeds half the skin.
   bool needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const;
@@ -26,19 +32,6 @@ class NeighborList {
   std::uint32_t wallBegin(std::size_t i) const { return wall_begin_[i]; }
   const std::vector<std::uint32_t>& nbr() const { return nbr_; }
 
-  // Fluid-fluid pairs in a blocked layout for loops vectorised across particles: fluid particles
-  // are taken kBlock at a time; block b has blockLength(b) rows, and row r holds the r-th fluid
-  // neighbour of each particle of the block at blockPairs()[blockBegin(b) + r * kBlock + lane].
-  // A particle with fewer neighbours lists itself in the remaining rows (zero distance, which the
-  // pair loops treat as no pair); lanes past the last fluid particle list that particle.
-  static constexpr std::size_t kBlock = 8;
-  std::size_t blocks() const { return block_begin_.size() - 1; }
-  std::size_t blockBegin(std::size_t b) const { return block_begin_[b]; }
-  std::size_t blockLength(std::size_t b) const {
-    return (block_begin_[b + 1] - block_begin_[b]) / kBlock;
-  }
-  const std::vector<std::uint32_t>& blockPairs() const { return block_pairs_; }
-
   // Positions at the last build: building again from them gives the same lists (a restart).
   const std::vector<Vec2>& builtAt() const { return x_at_build_; }
   std::size_t builds() const { return builds_; }
@@ -49,8 +42,6 @@ class NeighborList {
   std::vector<std::uint32_t> offsets_;  // (n + 1)
   std::vector<std::uint32_t> nbr_;      // concatenated lists
   std::vector<std::uint32_t> wall_begin_;  // (n) start of the wall part of each list
-  std::vector<std::size_t> block_begin_;   // (blocks + 1)
-  std::vector<std::uint32_t> block_pairs_;  // blocked fluid-fluid lists
   std::vector<Vec2> x_at_build_;        // positions at the last build [m]
   std::size_t builds_ = 0;
 };

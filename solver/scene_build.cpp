@@ -164,30 +164,17 @@ void Simulation::seed() {
 
 // Masses from the initial number density, m_i = rho0_i / sum_j W_ij, so that every particle starts
 // at exactly its rest density and zero pressure, also next to membranes where the lattice is cut.
-// Wall particles take the perfect-lattice value. The fluid sums take the density stage's kernel
-// terms in its order, so that its single-precision rounding cancels at t = 0.
+// Wall particles take the perfect-lattice value. The fluid sums are the density stage's own
+// (sum_w_), so that its single-precision rounding cancels at t = 0.
 void Simulation::normaliseMasses() {
   const double dx = spec_.dx;
   double sigma = 0;
   const int reach = static_cast<int>(std::ceil(d_.support / dx)) + 1;
   for (int a = -reach; a <= reach; ++a)
     for (int b = -reach; b <= reach; ++b) sigma += kernel_.w(dx * std::hypot(a, b));
-  const double ih2 = kernel_.inv_h * kernel_.inv_h;
-  const float e2 = static_cast<float>(eta2_ * ih2);
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    double sum = sigma;
-    if (i < p_.n_fluid) {
-      double sum_w = 2.0 / 3.0;  // w(0): i itself
-      for (std::uint32_t k = nl_.begin(i); k < nl_.end(i); ++k) {
-        const double r2 = box_.separation(p_.x[i], p_.x[nl_.nbr()[k]]).squaredNorm();
-        float w, f, g;
-        cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
-        sum_w += w;
-      }
-      sum = kernel_.sigma * sum_w;
-    }
-    p_.mass[i] = p_.rho0[i] / sum;
-  }
+  densityStage();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    p_.mass[i] = p_.rho0[i] / (i < p_.n_fluid ? sum_w_[i] : sigma);
 }
 
 }  // namespace rbcflow

@@ -38,7 +38,7 @@ Simulation::Simulation(const SceneSpec& spec)
   repulsion_r0_ = spec.repulsion_range > 0 ? spec.repulsion_range : spec.dx;
   seed();
   v_eval_ = p_.v;
-  nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  buildLists(p_.x);
   normaliseMasses();
   computeForces();
   last_dt_ = nextDt();
@@ -112,7 +112,7 @@ void Simulation::restore(const DynamicState& s) {
   p_.p = s.p;
   p_.kappa = s.kappa;
   for (std::size_t c = 0; c < cells_.size(); ++c) cells_[c].energy = s.cell_energy[c];
-  nl_.build(s.x_at_build, p_.n_fluid, box_, d_.support + skin_);
+  buildLists(s.x_at_build);
   // The shifting gradient is a function of the positions alone: recompute it (with the density,
   // which comes out bitwise as saved) rather than store it. So is the transport velocity's
   // background acceleration (of the positions and densities): the force stage recomputes it, and
@@ -130,7 +130,7 @@ void Simulation::restore(const DynamicState& s) {
 
 void Simulation::refresh() {
   v_eval_ = p_.v;
-  nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+  buildLists(p_.x);
   computeForces();
 }
 
@@ -168,9 +168,18 @@ std::size_t Simulation::memoryBytes() const {
   return bytes(p.x) + bytes(p.v) + bytes(p.a) + bytes(p.rho) + bytes(p.p) + bytes(p.kappa) +
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(src_) +
+         bytes(sum_w_) + bytes(v_ref_) + bytes(acc_[0]) + bytes(acc_[1]) + bytes(acc_[2]) +
+         bytes(acc_[3]) + row_.bytes() + tile_.bytes() + cl_.memoryBytes() +
          bytes(grad_c_) + bytes(ring_a_) + bytes(slow_a_) + bytes(v_eval_) + bytes(g.x) +
          bytes(g.v) + bytes(g.a) + bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) +
          bytes(g.x_at_build) + nl_.memoryBytes();
+}
+
+// The Verlet lists (walls, membranes, repulsion) and the cluster pairs (fluid-fluid pair passes)
+// from the same positions: a restart that builds both from the saved positions continues bitwise.
+void Simulation::buildLists(const std::vector<Vec2>& x) {
+  nl_.build(x, p_.n_fluid, box_, d_.support + skin_, p_.n_membrane);
+  cl_.build(x, p_.n_fluid, box_, d_.support + skin_, spec_.dx, d_.h);
 }
 
 void Simulation::resetStageTimes() {
@@ -180,7 +189,7 @@ void Simulation::resetStageTimes() {
 void Simulation::computeForces() {
   {
     StageTimer tm(stages_[kNeighbors]);
-    if (nl_.needsRebuild(p_.x, box_, skin_)) nl_.build(p_.x, p_.n_fluid, box_, d_.support + skin_);
+    if (nl_.needsRebuild(p_.x, box_, skin_)) buildLists(p_.x);
   }
   {
     StageTimer tm(stages_[kDensity]);
@@ -263,14 +272,17 @@ bool Simulation::step(double dt) {
   // Kick: v(n+1) = v(n+1/2) + dt/2 a(n+1).
   {
     StageTimer tm(stages_[kKick]);
-    // The largest speed in the same pass; a max reduction is the same for any thread count.
+    // The largest speed in the same pass; a max reduction is the same for any thread count. A
+    // non-finite speed counts as infinite (std::max would skip a NaN), so that the health check
+    // below runs at once.
     double v2max = 0;
     // Sub-stepped membrane nodes had their ring kick in the sub-steps: the slow part only.
     const std::size_t n_sub = nsub > 1 ? p_.n_membrane : 0;
 #pragma omp parallel for schedule(static) reduction(max : v2max)
     for (std::size_t i = 0; i < nf; ++i) {
       p_.v[i] += 0.5 * dt * (i < n_sub ? Vec2(p_.a[i] - ring_a_[i]) : p_.a[i]);
-      v2max = std::max(v2max, p_.v[i].squaredNorm());
+      const double s2 = p_.v[i].squaredNorm();
+      v2max = std::max(v2max, std::isfinite(s2) ? s2 : HUGE_VAL);
     }
     vmax_ = std::sqrt(v2max);
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "solver/box.hpp"
+#include "solver/cluster_pairs.hpp"
 #include "solver/derived.hpp"
 #include "solver/kernel.hpp"
 #include "solver/membrane.hpp"
@@ -146,6 +147,7 @@ class Simulation {
   const Derived& derived() const { return d_; }
   const Box& box() const { return box_; }
   const NeighborList& neighbors() const { return nl_; }
+  const ClusterPairs& clusterPairs() const { return cl_; }
   // How far the bottom wall surface is raised at x (the top one is lowered by the same): the
   // cosine constriction of docs/model.md, 0 outside it and in a straight channel [m].
   double wallRise(double x) const;
@@ -164,6 +166,8 @@ class Simulation {
   void seed();
   void normaliseMasses();
   void computeForces();  // neighbors (if needed), density, wall pressure, forces
+  void buildLists(const std::vector<Vec2>& x);  // Verlet lists and cluster pairs from x
+  void fillSlots();       // slot positions of the pair passes (density stage)
   void densityStage();
   void wallPressureStage();
   std::optional<double> fluidPressureAround(std::size_t i, std::size_t lo) const;
@@ -193,14 +197,34 @@ class Simulation {
   std::vector<std::vector<Vec2>> cell_polygons_;  // rest shapes placed at t = 0, unwrapped [m]
   double repulsion_d_ = 0, repulsion_r0_ = 0;     // paper Eq. 8: D [m^2/s^2], r0 [m]
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
-  std::vector<float> pair_f_, pair_g_;   // per listed pair: kernel factors f, g of cubicSplineTerms
+  // The fluid-fluid pairs as cluster pairs (solver/cluster_pairs.hpp), and what their passes
+  // read and write. Per cluster, each step, its slots' fields in single precision laid out per
+  // lane of a cluster pair (lane l = kM b + a pairs i slot b with j slot a): row_ holds each
+  // slot's value kM times (the i side), tile_ the cluster's kM values kM times over (the j side),
+  // kLanes values per cluster, so that both sides load as whole vectors. The fields: position
+  // relative to the cluster's reference in units of h, and the force pass's (forceStage). Per
+  // cluster pair, the kernel factors f, g of its kLanes particle pairs (density stage, kept for
+  // forces).
+  ClusterPairs cl_;
+  struct LaneFields {
+    std::vector<float> x, y;  // position / h relative to the cluster's reference (padding: far)
+    std::vector<float> vx, vy;       // v* relative to the cluster's first particle's [m/s]
+    std::vector<float> m, ph, vol, mu, kappa;  // mass, p/rho^2, m/rho, mu, kappa (scaled, forceStage)
+    void resize(std::size_t n);
+    std::size_t bytes() const;
+  };
+  LaneFields row_, tile_;
+  std::vector<Vec2> v_ref_;               // per cluster: its velocity reference [m/s]
+  std::vector<float> pair_f_, pair_g_;    // per cluster pair and lane: kernel factors f, g
+  std::vector<double> acc_[4];            // chunk buffers of the pair passes (ClusterPairs)
+  std::vector<double> sum_w_;             // per fluid particle: sigma sum_j W_ij [1/m^2]
   std::vector<Vec2> v_eval_;             // velocities the forces see: v*(n+1) [m/s], (n)
   std::vector<Vec2> grad_c_;             // per fluid particle: concentration gradient [1/m], (n)
   std::vector<Vec2> transport_a_;        // per fluid particle: background-pressure acceleration [m/s^2]
   std::vector<Vec2> ring_a_;             // per membrane node: ring-force acceleration [m/s^2], (n)
   std::vector<Vec2> slow_a_;             // per membrane node: a(n) without the ring's, sub-stepping
   bool ring_current_ = false;            // ring_a_ is already of the nodes' present positions
-  // Per step, what the force stage's pair terms read of a neighbour (forceStage).
+  // Per step, what the force stage's wall pairs read of a wall particle (forceStage).
   struct PairSource {
     double x, y, vx, vy;  // position [m], velocity v* [m/s]
     double mass, pr, vol;  // [kg/m], p/rho^2 [Pa m^6/kg^2], m/rho [m^2]

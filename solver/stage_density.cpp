@@ -5,11 +5,50 @@
 #include <cmath>
 #include <type_traits>
 
+#include "solver/cluster_pass.hpp"
 #include "solver/eos.hpp"
 
 #include "solver/simulation_stages.hpp"
 
 namespace rbcflow {
+
+void Simulation::LaneFields::resize(std::size_t n) {
+  for (std::vector<float>* f : {&x, &y, &vx, &vy, &m, &ph, &vol, &mu, &kappa}) f->resize(n);
+}
+
+std::size_t Simulation::LaneFields::bytes() const {
+  std::size_t b = 0;
+  for (const std::vector<float>* f : {&x, &y, &vx, &vy, &m, &ph, &vol, &mu, &kappa})
+    b += f->capacity() * sizeof(float);
+  return b;
+}
+
+// The slots' positions relative to their cluster's reference, in units of h: the pair passes
+// then take r_ij in single precision with the error of a distance of a few h, not of the box.
+void Simulation::fillSlots() {
+  constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
+  const std::size_t nc = cl_.clusters();
+  const std::uint32_t* P = cl_.particle().data();
+  const MinImage mi(box_);
+  const double ih = kernel_.inv_h;
+  row_.resize(nc * L);
+  tile_.resize(nc * L);
+  // Padding sits far outside every support, where every kernel term is exactly zero; only the
+  // own pair's padding lanes meet (each other) and feed only padding slots.
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Vec2& r = cl_.ref()[c];
+    float x[M], y[M];
+    for (std::size_t k = 0; k < M; ++k) {
+      const std::uint32_t i = P[M * c + k];
+      const bool real = i != ClusterPairs::kEmpty;
+      x[k] = real ? static_cast<float>(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
+      y[k] = real ? static_cast<float>(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
+    }
+    putLanes(row_.x.data(), tile_.x.data(), c, x);
+    putLanes(row_.y.data(), tile_.y.data(), c, y);
+  }
+}
 
 // Number-density summation rho_i = m_i sum_j W_ij (Hu & Adams form; includes i itself and the
 // walls), the Tait pressure, and the normalisation kappa_i of the Morris viscous sum:
@@ -21,23 +60,23 @@ namespace rbcflow {
 // and not next to a cell: there the gap the repulsion keeps open is part of the equilibrium,
 // and shifting the fluid that sees it pushes that fluid into the membrane.
 void Simulation::densityStage() {
-  constexpr std::size_t B = NeighborList::kBlock;
+  constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
   const std::size_t nf = p_.n_fluid;
-  const double ih2 = kernel_.inv_h * kernel_.inv_h;
+  const double ih = kernel_.inv_h, ih2 = ih * ih;
   const float e2 = static_cast<float>(eta2_ * ih2);
   const bool correct = spec_.viscous_correction;
   const std::uint32_t* nbr = nl_.nbr().data();
-  const std::uint32_t* bp = nl_.blockPairs().data();
   const double* X = p_.x.data()->data();
-  // The kernel factors of every fluid pair are kept for the force stage (same positions), in
-  // single precision like the kernel terms themselves (cubicSplineTerms).
-  if (pair_f_.size() != nl_.blockPairs().size()) {
-    pair_f_ = std::vector<float>(nl_.blockPairs().size());  // exact size, see NeighborList
-    pair_g_ = std::vector<float>(nl_.blockPairs().size());
+  // The kernel factors of every lane of every cluster pair are kept for the force stage (same
+  // positions), in single precision like the kernel terms themselves (cubicSplineTerms).
+  if (pair_f_.size() != cl_.pairs() * L) {
+    pair_f_ = std::vector<float>(cl_.pairs() * L);  // exact size, see NeighborList
+    pair_g_ = std::vector<float>(cl_.pairs() * L);
   }
   float* PF = pair_f_.data();
   float* PG = pair_g_.data();
   grad_c_.resize(nf);
+  sum_w_.resize(nf);
   const double gc_scale = kernel_.sigma * ih2 * spec_.dx * spec_.dx;
   // The shifting's weight: 1 across the constriction and a support either side of it, 0 beyond
   // two supports; 0 within two supports of a cell's bounding box (unwrapped around its first
@@ -68,73 +107,99 @@ void Simulation::densityStage() {
     }
     return w;
   };
+
+  // Fluid pairs over cluster pairs, each once: the sums of w and g q^2 and, when shifting, of
+  // f r_ij / h, for both particles (the shifting gradient is odd in r_ij: j takes -f r_ij / h).
   const MinImage mi(box_);
+  fillSlots();
+  const float *XR = row_.x.data(), *YR = row_.y.data();
+  const float *XT = tile_.x.data(), *YT = tile_.y.data();
+  const float *OX = cl_.pairOffsetX().data(), *OY = cl_.pairOffsetY().data();
+  // A cluster's own pairs count each pair once: lane (b, a) only for a > b.
+  alignas(64) float upper[L], ones[L];
+  for (std::size_t l = 0; l < L; ++l) upper[l] = l % M > l / M ? 1.0f : 0.0f, ones[l] = 1.0f;
+  struct ISide {
+    std::size_t own;  // index of the cluster's own pair
+    const float *x, *y;
+  };
+  auto prepare = [&](std::size_t ci) { return ISide{cl_.ownPair(ci), XR + L * ci, YR + L * ci}; };
   // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
   // channels pay nothing for them.
-  auto blocks = [&](auto shift_tag) {
+  auto pass = [&](auto shift_tag) {
     constexpr bool kShift = decltype(shift_tag)::value;
-#pragma omp parallel for schedule(static)
-    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
-      // Fluid neighbours, vectorised across the particles of the block; w(0) = 2/3 is i itself.
-      // gcx, gcy: the shifting gradient's sum.
-      alignas(64) double xi[B], yi[B], sum_w[B], sum_gr2[B];
-      alignas(64) double gcx[B] = {}, gcy[B] = {};
-      for (std::size_t l = 0; l < B; ++l) {
-        const std::size_t i = std::min(b * B + l, nf - 1);
-        xi[l] = X[2 * i];
-        yi[l] = X[2 * i + 1];
-        sum_w[l] = 2.0 / 3.0;
-        sum_gr2[l] = 0;
-      }
-      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
-      for (std::size_t r = 0; r < rows; ++r) {
+    clusterPass<kShift ? 4 : 2>(
+        cl_, acc_, prepare,
+        [&](const ISide& I, std::size_t k, std::uint32_t cj, double (*ai)[L], float (*aj)[L]) {
+          const float ox = OX[k], oy = OY[k];
+          const float *xj = XT + L * cj, *yj = YT + L * cj;
+          const float* mask = k == I.own ? upper : ones;
+          float* pf = PF + L * k;
+          float* pg = PG + L * k;
 #pragma omp simd
-        for (std::size_t l = 0; l < B; ++l) {
-          const std::size_t k = base + r * B + l;
-          const std::uint32_t j = bp[k];
-          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-          const double r2 = dx * dx + dy * dy;
-          float w, f, g;
-          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
-          PF[k] = f;
-          PG[k] = g;
-          // Padding rows list i itself; a product, since GCC does not vectorise a select here.
-          sum_w[l] += w * (r2 > 0 ? 1.0f : 0.0f);
-          sum_gr2[l] += g * r2;
-          if constexpr (kShift) {
-            gcx[l] += f * dx;
-            gcy[l] += f * dy;
+          for (std::size_t l = 0; l < L; ++l) {
+            const float dx = I.x[l] - (xj[l] + ox), dy = I.y[l] - (yj[l] + oy);
+            const float q2 = dx * dx + dy * dy;
+            float w, f, g;
+            cubicSplineTerms(q2, e2, w, f, g);
+            // In the own pair the lower triangle counts nothing.
+            w *= mask[l];
+            f *= mask[l];
+            g *= mask[l];
+            pf[l] = f;
+            pg[l] = g;
+            const float gq = g * q2;
+            ai[0][l] += w;
+            ai[1][l] += gq;
+            aj[0][l] = w;
+            aj[1][l] = gq;
+            if constexpr (kShift) {
+              ai[2][l] += f * dx;
+              ai[3][l] += f * dy;
+              aj[2][l] = -f * dx;
+              aj[3][l] = -f * dy;
+            }
           }
-        }
-      }
-      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
-        const std::size_t i = b * B + l;
-        // Wall neighbours.
-        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-          const std::uint32_t j = nbr[k];
-          const double dx = mi.x(xi[l] - X[2 * j]), dy = mi.y(yi[l] - X[2 * j + 1]);
-          const double r2 = dx * dx + dy * dy;
-          float w, f, g;
-          cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
-          sum_w[l] += w;
-          sum_gr2[l] += g * r2;
-          if constexpr (kShift) {
-            gcx[l] += f * dx;
-            gcy[l] += f * dy;
-          }
-        }
-        const double u = mi.x(xi[l] - spec_.stenosis_center);
-        const double w = kShift ? shiftWeight(p_.x[i], u) : 0.0;
-        grad_c_[i] = w > 0 ? Vec2(w * gc_scale * gcx[l], w * gc_scale * gcy[l]) : Vec2::Zero();
-        const double sw = kernel_.sigma * sum_w[l], sg = kernel_.sigma * ih2 * sum_gr2[l];
-        p_.rho[i] = p_.mass[i] * sw;
-        p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
-        p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
-      }
-    }
+        });
   };
-  if (shifting) blocks(std::true_type{});
-  else blocks(std::false_type{});
+  if (shifting) pass(std::true_type{});
+  else pass(std::false_type{});
+
+  // Per particle: the slot's totals, the wall neighbours, then density, pressure, kappa and the
+  // shifting gradient.
+  // In slot order, like the chunks that wrote the sums (the same thread, mostly, and in order).
+  const std::uint32_t* SP = cl_.particle().data();
+#pragma omp parallel for schedule(static)
+  for (std::size_t s = 0; s < cl_.slots(); ++s) {
+    if (SP[s] == ClusterPairs::kEmpty) continue;
+    const std::size_t i = SP[s];
+    // w(0) = 2/3 is i itself.
+    double sum_w = 2.0 / 3.0 + slotTotal(cl_, acc_[0], s), sum_gq = slotTotal(cl_, acc_[1], s);
+    double gcx = 0, gcy = 0;
+    if (shifting) {
+      gcx = d_.h * slotTotal(cl_, acc_[2], s);
+      gcy = d_.h * slotTotal(cl_, acc_[3], s);
+    }
+    const double xi = X[2 * i], yi = X[2 * i + 1];
+    for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
+      const double r2 = dx * dx + dy * dy;
+      float w, f, g;
+      cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
+      sum_w += w;
+      sum_gq += g * (r2 * ih2);
+      gcx += f * dx;
+      gcy += f * dy;
+    }
+    const double u = mi.x(xi - spec_.stenosis_center);
+    const double w = shifting ? shiftWeight(p_.x[i], u) : 0.0;
+    grad_c_[i] = w > 0 ? Vec2(w * gc_scale * gcx, w * gc_scale * gcy) : Vec2::Zero();
+    const double sw = kernel_.sigma * sum_w, sg = kernel_.sigma * sum_gq;
+    sum_w_[i] = sw;
+    p_.rho[i] = p_.mass[i] * sw;
+    p_.kappa[i] = correct && sg < 0 ? -2.0 * sw / sg : 1.0;
+    p_.p[i] = taitPressure(p_.rho[i], p_.rho0[i], p_.eos_b[i]);
+  }
   // sph.density = "membrane_from_fluid": a membrane node takes the pressure of the plasma and
   // cytoplasm around it, as a wall particle does, and the Tait density of that pressure. Its
   // summed number density, which counts the ring's own nodes along a line and the gaps the

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "solver/cluster_pass.hpp"
 #include "solver/simulation_stages.hpp"
 
 namespace rbcflow {
@@ -67,6 +68,7 @@ inline PairAccel Simulation::pairAccel(std::size_t i, std::uint32_t j, const Vec
 }
 
 void Simulation::forceStage() {
+  constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
   const std::size_t nf = p_.n_fluid, n = p_.size();
   const double ih2 = kernel_.inv_h * kernel_.inv_h, fscale = kernel_.sigma * ih2;
   const double s2 = d_.support * d_.support, e2 = eta2_ * ih2;
@@ -75,119 +77,182 @@ void Simulation::forceStage() {
   const Vec2 body = driveForce(spec_);
   const bool band = spec_.drive_mode == DriveMode::InletBand;
 
-  // What the pair terms read of a neighbour, one record per particle (a neighbour's fields then
-  // share one address): position, velocity, mass, p/rho^2, volume m/rho, viscosity, kappa.
-  src_.resize(n);
+  // What the wall pairs read of a particle: position, velocity, mass, p/rho^2, volume m/rho,
+  // viscosity, kappa; one record per wall particle (a neighbour's fields then share one
+  // address), and the fluid particle's own when it has wall neighbours.
+  auto source = [&](std::size_t i) {
+    return PairSource{p_.x[i].x(), p_.x[i].y(), v_eval_[i].x(), v_eval_[i].y(), p_.mass[i],
+                      p_.p[i] / (p_.rho[i] * p_.rho[i]), p_.mass[i] / p_.rho[i], p_.mu[i],
+                      p_.kappa[i]};
+  };
+  src_.resize(n - nf);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i)
-    src_[i] = {p_.x[i].x(), p_.x[i].y(), v_eval_[i].x(), v_eval_[i].y(), p_.mass[i],
-               p_.p[i] / (p_.rho[i] * p_.rho[i]), p_.mass[i] / p_.rho[i], p_.mu[i], p_.kappa[i]};
+  for (std::size_t i = nf; i < n; ++i) src_[i - nf] = source(i);
 
-  constexpr std::size_t B = NeighborList::kBlock;
+  // The slots' fields for the cluster pairs (positions are the density stage's), scaled so
+  // that the pair's share is a force, the same number with opposite signs for i and j (Newton's
+  // third law, exactly: momentum is conserved to round-off in double), and of order one in
+  // single precision at any spacing. With m_ref = rho_ref dx^2, V_ref = dx^2, p_ref = rho_ref c0^2
+  // and S = m_ref^2 h p_ref / rho_ref^2 the shares are
+  //   m_i m_j (P_i + P_j) F r_ij / h = S mt_i mt_j (pt_i + pt_j) F r_ij / h,
+  //   V_i V_j (mu_i + mu_j)/2 (kappa_i + kappa_j) G v_ij = S vt_i vt_j (mut_i + mut_j)/2 (...) G v_ij,
+  // mt = m/m_ref, vt = V/V_ref, pt = (p/p_ref)(rho_ref/rho)^2, mut = mu/(h p_ref). Velocities are
+  // relative to the cluster's first particle, so that v_i - v_j keeps the digits of a difference
+  // between neighbours.
+  const std::size_t nc = cl_.clusters();
+  const std::uint32_t* P = cl_.particle().data();
+  v_ref_.resize(nc);
+  const double rho_ref = spec_.plasma.density, m_ref = rho_ref * spec_.dx * spec_.dx;
+  const double v_ref = spec_.dx * spec_.dx, p_ref = rho_ref * d_.c0 * d_.c0;
+  const double force_scale = m_ref * m_ref * d_.h * p_ref / (rho_ref * rho_ref);
+  const double inv_m_ref = 1 / m_ref, inv_v_ref = 1 / v_ref, inv_p_ref = 1 / p_ref;
+  const double inv_mu_ref = 1 / (d_.h * p_ref);
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < nc; ++c) {
+    v_ref_[c] = v_eval_[P[M * c]];
+    float vx[M] = {}, vy[M] = {}, m[M] = {}, ph[M] = {}, vol[M] = {}, mu[M] = {}, kappa[M] = {};
+    for (std::size_t k = 0; k < M; ++k) {
+      const std::uint32_t i = P[M * c + k];
+      if (i == ClusterPairs::kEmpty) continue;  // padding: all zero
+      const Vec2 dv = v_eval_[i] - v_ref_[c];
+      const double irho = 1.0 / p_.rho[i], rr = rho_ref * irho;
+      vx[k] = static_cast<float>(dv.x());
+      vy[k] = static_cast<float>(dv.y());
+      m[k] = static_cast<float>(p_.mass[i] * inv_m_ref);
+      ph[k] = static_cast<float>(p_.p[i] * inv_p_ref * rr * rr);
+      vol[k] = static_cast<float>(p_.mass[i] * irho * inv_v_ref);
+      mu[k] = static_cast<float>(p_.mu[i] * inv_mu_ref);
+      kappa[k] = static_cast<float>(p_.kappa[i]);
+    }
+    putLanes(row_.vx.data(), tile_.vx.data(), c, vx);
+    putLanes(row_.vy.data(), tile_.vy.data(), c, vy);
+    putLanes(row_.m.data(), tile_.m.data(), c, m);
+    putLanes(row_.ph.data(), tile_.ph.data(), c, ph);
+    putLanes(row_.vol.data(), tile_.vol.data(), c, vol);
+    putLanes(row_.mu.data(), tile_.mu.data(), c, mu);
+    putLanes(row_.kappa.data(), tile_.kappa.data(), c, kappa);
+  }
+
   const std::uint32_t* nbr = nl_.nbr().data();
-  const std::uint32_t* bp = nl_.blockPairs().data();
   const PairSource* S = src_.data();
   const float *PF = pair_f_.data(), *PG = pair_g_.data();
+  const float *OX = cl_.pairOffsetX().data(), *OY = cl_.pairOffsetY().data();
   const MinImage mi(box_);
   // Transport velocity (Adami et al. 2013, docs/model.md): the background-pressure acceleration
   //   a_b,i = -(p_b / m_i) sum_j (V_i^2 + V_j^2) grad_i W_ij,  p_b = transport_velocity rho0 c0^2,
   // with the pressure term's gradient; it moves plasma and cytoplasm in the drift, not their
   // momentum. Its sums are compiled in only for a scene that uses it (kTransport).
   const double pb_factor = 7.0 * spec_.transport_velocity;  // rho0 c0^2 = 7 B (Tait, gamma 7)
-  auto blocks = [&](auto transport_tag) {
+  // The i-cluster's fields per lane (lane l = M b + a takes i slot b).
+  struct ISide {
+    std::size_t ci;
+    const float *x, *y, *vx, *vy, *m, *ph, *vol, *mu, *kappa;
+  };
+  auto prepare = [&](std::size_t ci) {
+    const std::size_t o = L * ci;
+    return ISide{ci,           row_.x.data() + o,   row_.y.data() + o,  row_.vx.data() + o,
+                 row_.vy.data() + o, row_.m.data() + o, row_.ph.data() + o, row_.vol.data() + o,
+                 row_.mu.data() + o, row_.kappa.data() + o};
+  };
+  // Fluid pairs over cluster pairs, each once, with the density stage's kernel factors (zero on
+  // padding and the own pair's lower triangle): i takes the pair's force, j its opposite. The
+  // background-pressure sum of the transport velocity is odd in r_ij too (in units of V_ref^2).
+  auto pass = [&](auto transport_tag) {
     constexpr bool kTransport = decltype(transport_tag)::value;
-#pragma omp parallel for schedule(static)
-    for (std::size_t b = 0; b < nl_.blocks(); ++b) {
-      // Fluid neighbours, vectorised across the particles of the block, with the kernel factors
-      // of the density stage. bgx, bgy: the background-pressure sum.
-      alignas(64) double xi[B], yi[B], vxi[B], vyi[B], pri[B], mui[B], ki[B], v2i[B];
-      alignas(64) double apx[B] = {}, apy[B] = {}, avx[B] = {}, avy[B] = {};
-      alignas(64) double bgx[B] = {}, bgy[B] = {};
-      for (std::size_t l = 0; l < B; ++l) {
-        const PairSource& si = S[std::min(b * B + l, nf - 1)];
-        xi[l] = si.x;
-        yi[l] = si.y;
-        vxi[l] = si.vx;
-        vyi[l] = si.vy;
-        pri[l] = si.pr;
-        mui[l] = si.mu;
-        ki[l] = si.kappa;
-        v2i[l] = si.vol * si.vol;
-      }
-      const std::size_t base = nl_.blockBegin(b), rows = nl_.blockLength(b);
-      for (std::size_t r = 0; r < rows; ++r) {
+    clusterPass<kTransport ? 4 : 2>(
+        cl_, acc_, prepare,
+        [&](const ISide& I, std::size_t k, std::uint32_t cj, double (*ai)[L], float (*aj)[L]) {
+          const float ox = OX[k], oy = OY[k];
+          const Vec2 dref = v_ref_[cj] - v_ref_[I.ci];
+          const float dvx0 = static_cast<float>(dref.x()), dvy0 = static_cast<float>(dref.y());
+          const float *xj = tile_.x.data() + L * cj, *yj = tile_.y.data() + L * cj;
+          const float *vxj = tile_.vx.data() + L * cj, *vyj = tile_.vy.data() + L * cj;
+          const float *mj = tile_.m.data() + L * cj, *phj = tile_.ph.data() + L * cj;
+          const float *volj = tile_.vol.data() + L * cj, *muj = tile_.mu.data() + L * cj;
+          const float* kj = tile_.kappa.data() + L * cj;
+          const float *pf = PF + L * k, *pg = PG + L * k;
 #pragma omp simd
-        for (std::size_t l = 0; l < B; ++l) {
-          const std::size_t k = base + r * B + l;
-          const PairSource& sj = S[bp[k]];
-          const double dx = mi.x(xi[l] - sj.x), dy = mi.y(yi[l] - sj.y);
-          // Symmetric pressure term.
-          const double cp = pressureShare(sj.mass, pri[l], sj.pr, double(PF[k]));
-          apx[l] -= cp * dx;
-          apy[l] -= cp * dy;
-          // Morris viscous term with the symmetric normalisation (kappa_i + kappa_j) / 2.
-          const double cv = viscousShare(sj.vol, mui[l], sj.mu, ki[l], sj.kappa, double(PG[k]));
-          avx[l] += cv * (vxi[l] - sj.vx);
-          avy[l] += cv * (vyi[l] - sj.vy);
-          if constexpr (kTransport) {
-            const double cb = (v2i[l] + sj.vol * sj.vol) * PF[k];
-            bgx[l] += cb * dx;
-            bgy[l] += cb * dy;
+          for (std::size_t l = 0; l < L; ++l) {
+            const float dx = I.x[l] - (xj[l] + ox), dy = I.y[l] - (yj[l] + oy);
+            const float dvx = (I.vx[l] - vxj[l]) - dvx0, dvy = (I.vy[l] - vyj[l]) - dvy0;
+            // The pair law's shares: the symmetric pressure term and the Morris viscous term
+            // with the symmetric normalisation (kappa_i + kappa_j) / 2.
+            const float cp = pressureShare(I.m[l] * mj[l], I.ph[l], phj[l], pf[l]);
+            const float cv = viscousShare(I.vol[l] * volj[l], I.mu[l], muj[l], I.kappa[l], kj[l], pg[l]);
+            const float fx = cv * dvx - cp * dx, fy = cv * dvy - cp * dy;
+            ai[0][l] += fx;
+            ai[1][l] += fy;
+            aj[0][l] = -fx;
+            aj[1][l] = -fy;
+            if constexpr (kTransport) {
+              const float cb = (I.vol[l] * I.vol[l] + volj[l] * volj[l]) * pf[l];
+              ai[2][l] += cb * dx;
+              ai[3][l] += cb * dy;
+              aj[2][l] = -cb * dx;
+              aj[3][l] = -cb * dy;
+            }
           }
-        }
+        });
+  };
+  const bool transport = spec_.transport_velocity > 0;
+  if (transport) pass(std::true_type{});
+  else pass(std::false_type{});
+  if (transport) transport_a_.resize(nf);
+
+  // Per particle: the slot's totals, then the wall neighbours into the same sums: pairAccel's
+  // mirrored velocity, with i's own viscosity and normalisation for the wall. The mirror
+  // distance d_i is per side.
+  // In slot order, like the chunks that wrote the sums (the same thread, mostly, and in order).
+  const std::uint32_t* SP = cl_.particle().data();
+#pragma omp parallel for schedule(static)
+  for (std::size_t s = 0; s < cl_.slots(); ++s) {
+    if (SP[s] == ClusterPairs::kEmpty) continue;
+    const std::size_t i = SP[s];
+    double apx = 0, apy = 0, avx = 0, avy = 0, bgx = 0, bgy = 0;
+    const PairSource si = nl_.wallBegin(i) < nl_.end(i) ? source(i) : PairSource{};
+    int side_i = -1;
+    double inv_di = 0;
+    for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
+      const std::uint32_t j = nbr[k];
+      const PairSource& sj = S[j - nf];
+      const double dx = mi.x(si.x - sj.x), dy = mi.y(si.y - sj.y);
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= s2) continue;
+      double w, f, g;
+      cubicSplineTerms(r2 * ih2, e2, w, f, g);
+      const std::size_t wi = j - nf;
+      const int side = p_.wall_side[wi];
+      if (side != side_i) {
+        side_i = side;
+        inv_di = 1.0 / wallDistance(i, side);
       }
-      for (std::size_t l = 0; l < B && b * B + l < nf; ++l) {
-        const std::size_t i = b * B + l;
-        // Wall neighbours, into the same sums: pairAccel's mirrored velocity, with i's own
-        // viscosity and normalisation for the wall. The mirror distance d_i is per side.
-        int side_i = -1;
-        double inv_di = 0;
-        for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-          const std::uint32_t j = nbr[k];
-          const PairSource& sj = S[j];
-          const double dx = mi.x(xi[l] - sj.x), dy = mi.y(yi[l] - sj.y);
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= s2) continue;
-          double w, f, g;
-          cubicSplineTerms(r2 * ih2, e2, w, f, g);
-          const std::size_t wi = j - nf;
-          const int side = p_.wall_side[wi];
-          if (side != side_i) {
-            side_i = side;
-            inv_di = 1.0 / wallDistance(i, side);
-          }
-          const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
-          const Vec2& vw = wall_velocity_[side];
-          const double cp = pressureShare(sj.mass, pri[l], sj.pr, f);
-          apx[l] -= cp * dx;
-          apy[l] -= cp * dy;
-          // v_i - v_j = (1 + ratio) (v_i - v_w). (The factors 2 and 0.5 of i's own viscosity and
-          // normalisation taken twice are exact, so this is bitwise the earlier 2 mu_i kappa_i.)
-          const double cv = viscousShare(sj.vol, mui[l], mui[l], ki[l], ki[l], g) * (1.0 + ratio);
-          avx[l] += cv * (vxi[l] - vw.x());
-          avy[l] += cv * (vyi[l] - vw.y());
-          if constexpr (kTransport) {
-            const double cb = (v2i[l] + sj.vol * sj.vol) * f;
-            bgx[l] += cb * dx;
-            bgy[l] += cb * dy;
-          }
-        }
-        Vec2 acc = fscale * Vec2(apx[l], apy[l]) + (fscale / p_.rho[i]) * Vec2(avx[l], avy[l]);
-        const Vec2 bg = fscale * Vec2(bgx[l], bgy[l]);
-        if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
-        p_.a[i] = acc;
-        if constexpr (kTransport)
-          transport_a_[i] = i < p_.n_membrane
-                                ? Vec2::Zero()
-                                : Vec2(-(pb_factor * p_.eos_b[i] / p_.mass[i]) * bg);
+      const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
+      const Vec2& vw = wall_velocity_[side];
+      const double cp = pressureShare(sj.mass, si.pr, sj.pr, f);
+      apx -= cp * dx;
+      apy -= cp * dy;
+      // v_i - v_j = (1 + ratio) (v_i - v_w).
+      const double cv = viscousShare(sj.vol, si.mu, si.mu, si.kappa, si.kappa, g) * (1.0 + ratio);
+      avx += cv * (si.vx - vw.x());
+      avy += cv * (si.vy - vw.y());
+      if (transport) {
+        const double cb = (si.vol * si.vol + sj.vol * sj.vol) * f;
+        bgx += cb * dx;
+        bgy += cb * dy;
       }
     }
-  };
-  if (spec_.transport_velocity > 0) {
-    transport_a_.resize(nf);
-    blocks(std::true_type{});
-  } else {
-    blocks(std::false_type{});
+    const Vec2 pairs(slotTotal(cl_, acc_[0], s), slotTotal(cl_, acc_[1], s));
+    Vec2 acc = (fscale * force_scale / p_.mass[i]) * pairs + fscale * Vec2(apx, apy) +
+               (fscale / p_.rho[i]) * Vec2(avx, avy);
+    if (p_.kind[i] == Kind::Plasma && (!band || p_.x[i].x() < spec_.band_width)) acc += body;
+    p_.a[i] = acc;
+    if (transport) {
+      const Vec2 bg = fscale * (d_.h * v_ref * v_ref *
+                                    Vec2(slotTotal(cl_, acc_[2], s), slotTotal(cl_, acc_[3], s)) +
+                                Vec2(bgx, bgy));
+      transport_a_[i] =
+          i < p_.n_membrane ? Vec2::Zero() : Vec2(-(pb_factor * p_.eos_b[i] / p_.mass[i]) * bg);
+    }
   }
 }
 

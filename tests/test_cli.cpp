@@ -472,9 +472,13 @@ TEST(Cli, BenchConvergencePrintsOneRowPerSpacingWithDifferencesToTheFinest) {
 }
 
 // The timing's JSON: every stage's seconds and nanoseconds per fluid particle-step, and the
-// listed pairs per particle. The stages are timed inside the step, so their sum is at most the
-// step's total; the list holds the neighbours within 2h + skin = 2.7 dx of the lattice:
-// pi 2.7^2 = 22.9 lattice points around each, about 20 inside the circle, 18 to 26 allowed.
+// pairs per particle. The stages are timed inside the step, so their sum is at most the step's
+// total. On the lattice a cluster of 2 x 2 particles (2 dx wide) meets the 8 clusters around it
+// within 2h + skin = 2.7 dx and none beyond, so it lists half of them and itself: 5 cluster pairs
+// of 16 lanes per 4 particles, 20 per particle; columns that do not split the channel into whole
+// clusters move that a little either way, 16 to 26 allowed. The Verlet lists of a channel without
+// cells hold only wall neighbours: on the lattice the first row of 50 lists 8 of its wall, the
+// second 3, so 0.44 per particle, and the skin adds the next ones (0.9 measured).
 TEST(Cli, BenchJsonGivesEachStagesCostPerParticleStepAndThePairsPerParticle) {
   const std::string cmd = kBin + " bench --steps 10 --threads 1 --output-every 0 --no-capillary --json";
   FILE* p = popen(cmd.c_str(), "r");
@@ -494,8 +498,10 @@ TEST(Cli, BenchJsonGivesEachStagesCostPerParticleStepAndThePairsPerParticle) {
     sum += ns.get<double>();
   }
   EXPECT_LE(sum, j["ns_per_particle_step"].get<double>());
-  EXPECT_GT(j["pairs_per_particle"].get<double>(), 18.0);
+  EXPECT_GT(j["pairs_per_particle"].get<double>(), 16.0);
   EXPECT_LT(j["pairs_per_particle"].get<double>(), 26.0);
+  EXPECT_GT(j["list_pairs_per_particle"].get<double>(), 0.3);
+  EXPECT_LT(j["list_pairs_per_particle"].get<double>(), 2.0);
 }
 
 // A spacing that does not divide the channel is named with the scene check's reason, exit 2.

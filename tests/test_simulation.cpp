@@ -28,7 +28,8 @@ SceneSpec periodicPatch() {
 }  // namespace
 
 // Pressure and viscous pair terms are antisymmetric (paper Eq. 5 with kappa_ij symmetric), so
-// the total force sum_i m_i a_i vanishes for any disordered state.
+// the total force sum_i m_i a_i vanishes for any disordered state: each cluster pair's force is
+// one float added to i and subtracted from j in double.
 TEST(Simulation, PairForcesConserveMomentum) {
   Simulation sim(periodicPatch());
   Particles& p = sim.state();
@@ -124,11 +125,11 @@ TEST(Simulation, BitwiseIdenticalForOneAndTwoThreadsAndReruns) {
   EXPECT_EQ(differ, 0u);
 }
 
-// The vectorised, blocked stages must give the accelerations of the plain formula (paper Eq. 5
-// with the mirrored wall velocity and kappa), summed by brute force over all particles, on a
-// disordered state. They differ by the density stage's single-precision kernel terms
+// The vectorised stages over cluster pairs must give the accelerations of the plain formula
+// (paper Eq. 5 with the mirrored wall velocity and kappa), summed by brute force over all
+// particles, on a disordered state. They differ by the pair arithmetic in single precision
 // (docs/model.md): 6e-8 of each pair term, in sums that cancel to about a tenth of their terms on
-// this state, so about 1e-6 of the largest acceleration (measured 3.4e-8).
+// this state, so about 1e-6 of the largest acceleration (measured 7.9e-8).
 TEST(Simulation, VectorisedStagesMatchTheBruteForceFormula) {
   SceneSpec s = morrisScene(ValidationCase::Couette, 20);
   Simulation sim(s);
