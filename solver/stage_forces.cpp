@@ -94,9 +94,10 @@ void Simulation::forceStage() {
   // third law, exactly: momentum is conserved to round-off in double), and of order one in
   // single precision at any spacing. With m_ref = rho_ref dx^2, V_ref = dx^2, p_ref = rho_ref c0^2
   // and S = m_ref^2 h p_ref / rho_ref^2 the shares are
-  //   m_i m_j (P_i + P_j) F r_ij / h = S mt_i mt_j (pt_i + pt_j) F r_ij / h,
+  //   m_i m_j (P_i + P_j) F r_ij = S mt_i mt_j (pt_i + pt_j) F r_ij / h,
   //   V_i V_j (mu_i + mu_j)/2 (kappa_i + kappa_j) G v_ij = S vt_i vt_j (mut_i + mut_j)/2 (...) G v_ij,
-  // mt = m/m_ref, vt = V/V_ref, pt = (p/p_ref)(rho_ref/rho)^2, mut = mu/(h p_ref). Velocities are
+  // mt = m/m_ref, vt = V/V_ref, pt = (p/p_ref)(rho_ref/rho)^2, mut = mu/(h p_ref), and m_i a_i
+  // = (sigma/h^2) S times the sum of a particle's shares (fscale force_scale). Velocities are
   // relative to the cluster's first particle, so that v_i - v_j keeps the digits of a difference
   // between neighbours.
   const std::size_t nc = cl_.clusters();
