@@ -98,8 +98,14 @@ void ClusterPairs::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
       out[0] = 0;
       return 1;
     }
-    const double len = box.size[axis];
-    const int n0 = static_cast<int>(-std::nearbyint(raw / len));
+    const double len = box.size[axis], q = std::nearbyint(raw / len);
+    // Only a state running away puts clusters periods apart (or at NaN): no image of such a pair
+    // comes within reach, and the nearest one is not an int.
+    if (!(std::abs(q) < 1e6)) {
+      out[0] = 0;
+      return 1;
+    }
+    const int n0 = static_cast<int>(-q);
     int k = 0;
     out[k++] = n0;
     for (int dn : {-1, 1})
@@ -148,7 +154,7 @@ void ClusterPairs::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
             const double gx = std::max(0.0, std::abs(d.x()) - half[ci].x() - half[cj].x());
             const double gy = std::max(0.0, std::abs(d.y()) - half[ci].y() - half[cj].y());
             if (gx * gx + gy * gy < r2)
-              emit(Candidate{cj, static_cast<float>(d.x() / unit), static_cast<float>(d.y() / unit)},
+              emit(Candidate{cj, narrow(d.x() / unit), narrow(d.y() / unit)},
                    own && nx[a] == 0 && ny[b] == 0);
           }
       }

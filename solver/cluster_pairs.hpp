@@ -20,6 +20,8 @@
 // on the threads.
 #pragma once
 
+#include <algorithm>
+#include <cfloat>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +29,11 @@
 #include "solver/types.hpp"
 
 namespace rbcflow {
+
+// A double in single precision, clamped to float's range: a state running away (which the health
+// check reports after the step) must not overflow the conversion, which is undefined behaviour.
+// NaN stays NaN.
+inline float narrow(double v) { return static_cast<float>(std::clamp(v, -double(FLT_MAX), double(FLT_MAX))); }
 
 class ClusterPairs {
  public:

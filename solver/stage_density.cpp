@@ -42,8 +42,8 @@ void Simulation::fillSlots() {
     for (std::size_t k = 0; k < M; ++k) {
       const std::uint32_t i = P[M * c + k];
       const bool real = i != ClusterPairs::kEmpty;
-      x[k] = real ? static_cast<float>(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
-      y[k] = real ? static_cast<float>(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
+      x[k] = real ? narrow(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
+      y[k] = real ? narrow(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
     }
     putLanes(row_.x.data(), tile_.x.data(), c, x);
     putLanes(row_.y.data(), tile_.y.data(), c, y);
@@ -185,7 +185,7 @@ void Simulation::densityStage() {
       const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
       const double r2 = dx * dx + dy * dy;
       float w, f, g;
-      cubicSplineTerms(static_cast<float>(r2 * ih2), e2, w, f, g);
+      cubicSplineTerms(narrow(r2 * ih2), e2, w, f, g);
       sum_w += w;
       sum_gq += g * (r2 * ih2);
       gcx += f * dx;

@@ -117,13 +117,13 @@ void Simulation::forceStage() {
       if (i == ClusterPairs::kEmpty) continue;  // padding: all zero
       const Vec2 dv = v_eval_[i] - v_ref_[c];
       const double irho = 1.0 / p_.rho[i], rr = rho_ref * irho;
-      vx[k] = static_cast<float>(dv.x());
-      vy[k] = static_cast<float>(dv.y());
-      m[k] = static_cast<float>(p_.mass[i] * inv_m_ref);
-      ph[k] = static_cast<float>(p_.p[i] * inv_p_ref * rr * rr);
-      vol[k] = static_cast<float>(p_.mass[i] * irho * inv_v_ref);
-      mu[k] = static_cast<float>(p_.mu[i] * inv_mu_ref);
-      kappa[k] = static_cast<float>(p_.kappa[i]);
+      vx[k] = narrow(dv.x());
+      vy[k] = narrow(dv.y());
+      m[k] = narrow(p_.mass[i] * inv_m_ref);
+      ph[k] = narrow(p_.p[i] * inv_p_ref * rr * rr);
+      vol[k] = narrow(p_.mass[i] * irho * inv_v_ref);
+      mu[k] = narrow(p_.mu[i] * inv_mu_ref);
+      kappa[k] = narrow(p_.kappa[i]);
     }
     putLanes(row_.vx.data(), tile_.vx.data(), c, vx);
     putLanes(row_.vy.data(), tile_.vy.data(), c, vy);
@@ -165,7 +165,7 @@ void Simulation::forceStage() {
         [&](const ISide& I, std::size_t k, std::uint32_t cj, double (*ai)[L], float (*aj)[L]) {
           const float ox = OX[k], oy = OY[k];
           const Vec2 dref = v_ref_[cj] - v_ref_[I.ci];
-          const float dvx0 = static_cast<float>(dref.x()), dvy0 = static_cast<float>(dref.y());
+          const float dvx0 = narrow(dref.x()), dvy0 = narrow(dref.y());
           const float *xj = tile_.x.data() + L * cj, *yj = tile_.y.data() + L * cj;
           const float *vxj = tile_.vx.data() + L * cj, *vyj = tile_.vy.data() + L * cj;
           const float *mj = tile_.m.data() + L * cj, *phj = tile_.ph.data() + L * cj;
