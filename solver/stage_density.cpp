@@ -92,14 +92,18 @@ void Simulation::densityStage() {
       for (const Vec2& q : u) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
       cell_boxes.emplace_back(lo, hi);
     }
+  auto rise = [](double s) {
+    s = std::clamp(s, 0.0, 1.0);
+    return s * s * (3.0 - 2.0 * s);
+  };
   auto shiftWeight = [&](const Vec2& x, double u) {
-    double w = 1.0 - smoothRise((std::abs(u) - half_zone) / d_.support);
+    double w = 1.0 - rise((std::abs(u) - half_zone) / d_.support);
     for (const auto& [lo, hi] : cell_boxes) {
       if (w == 0) break;
       // Distance from the box, on the periodic image of x nearest to the box's centre.
       const Vec2 c = 0.5 * (lo + hi), q = c + box_.separation(x, c);
       const Vec2 out = (lo - q).cwiseMax(q - hi).cwiseMax(Vec2::Zero());
-      w *= smoothRise((out.norm() - 2 * d_.support) / d_.support);
+      w *= rise((out.norm() - 2 * d_.support) / d_.support);
     }
     return w;
   };

@@ -196,22 +196,6 @@ void Simulation::forceStage() {
         });
   };
   const bool transport = spec_.transport_velocity > 0;
-  // The background pressure is off within the repulsion's range r0 of a membrane node and
-  // rises smoothly to full strength at one support (docs/model.md, "Transport velocity in the
-  // shear scenes"). There the repulsion, not the lattice, sets the spacing: the background
-  // pressure would push the particle into the gap it keeps open, which neither the repulsion
-  // (far weaker than the pressure term) nor a node's pressure from the fluid resists, and the
-  // cell's interior would go into tension. The nearest node is in i's Verlet list (its entries
-  // before the walls), which reaches beyond the support.
-  const double fade_from = repulsion_r0_, fade_width = d_.support - repulsion_r0_;
-  auto transportWeight = [&](std::size_t i) {
-    double d2 = HUGE_VAL;
-    for (std::size_t k = nl_.begin(i); k < nl_.wallBegin(i); ++k)
-      d2 = std::min(d2, box_.separation(p_.x[i], p_.x[nbr[k]]).squaredNorm());
-    if (!(d2 < HUGE_VAL)) return 1.0;
-    return fade_width > 0 ? smoothRise((std::sqrt(d2) - fade_from) / fade_width)
-                          : (d2 < fade_from * fade_from ? 0.0 : 1.0);
-  };
   if (transport) pass(std::true_type{});
   else pass(std::false_type{});
   if (transport) transport_a_.resize(nf);
@@ -267,9 +251,8 @@ void Simulation::forceStage() {
       const Vec2 bg = fscale * (d_.h * v_ref * v_ref *
                                     Vec2(slotTotal(cl_, acc_[2], s), slotTotal(cl_, acc_[3], s)) +
                                 Vec2(bgx, bgy));
-      transport_a_[i] = i < p_.n_membrane
-                            ? Vec2::Zero()
-                            : Vec2(-(transportWeight(i) * pb_factor * p_.eos_b[i] / p_.mass[i]) * bg);
+      transport_a_[i] =
+          i < p_.n_membrane ? Vec2::Zero() : Vec2(-(pb_factor * p_.eos_b[i] / p_.mass[i]) * bg);
     }
   }
 }

@@ -2,7 +2,6 @@
 // plasma and cytoplasm towards a uniform arrangement without entering their momentum.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -98,89 +97,6 @@ TEST(Transport, DisplacedParticleMovesByTheBackgroundPressureSum) {
   // so 1e-5. A wrong factor or term would be off by order one.
   EXPECT_LT((extra - expected).norm(), 1e-5 * expected.norm());
   EXPECT_LT(a_b.dot(shift), 0.0);  // restoring
-}
-
-// Next to a cell the background pressure fades out: off within the repulsion's range r0 (= dx)
-// of the nearest membrane node, full beyond one support, 3s^2 - 2s^3 between (docs/model.md).
-// In a 12 x 10 um box at rest with a resting cell, three plasma particles outside it are
-// displaced by 0.1 dx, each far from the others: one whose nearest node is closer than r0, one
-// about halfway, one beyond the support. What the drift adds beyond the momentum's dt^2/2 a(0)
-// must be the weight times dt dt_ac/2 a_b, with a_b summed directly as in the test above.
-TEST(Transport, FadesOutNextToAMembrane) {
-  SceneSpec spec = restingChannel(0.04);
-  spec.length = 12e-6;
-  spec.height = 10e-6;
-  CellSpec c;
-  c.center = {6e-6, 5e-6};
-  c.orientation = 0;
-  spec.cells.push_back(c);
-  Simulation sim(spec);
-  Particles& p = sim.state();
-  const double dx = spec.dx, r0 = dx, support = sim.derived().support;
-  auto nearestNode = [&](const Vec2& x) {
-    double d = INFINITY;
-    for (std::size_t j = 0; j < p.n_membrane; ++j) d = std::min(d, sim.box().separation(x, p.x[j]).norm());
-    return d;
-  };
-  // The plasma particle whose nearest node is nearest to `target` (and outside the cell).
-  auto pick = [&](double target) {
-    std::size_t best = 0;
-    double err = INFINITY;
-    for (std::size_t i = p.n_membrane; i < p.n_fluid; ++i) {
-      if (p.kind[i] != Kind::Plasma) continue;
-      const double e = std::abs(nearestNode(p.x[i]) - target);
-      if (e < err) err = e, best = i;
-    }
-    return best;
-  };
-  const std::size_t picked[3] = {pick(0.8 * dx), pick(0.5 * (r0 + support)), pick(support + 2 * dx)};
-  const Vec2 shift = dx * Vec2(0.1, 0.03);
-  for (std::size_t i : picked) p.x[i] += shift;
-  sim.refresh();
-  std::vector<Vec2> x0, a0;
-  for (std::size_t i : picked) x0.push_back(p.x[i]), a0.push_back(p.a[i]);
-  const double dt = sim.nextDt();
-  const double tau = 0.5 * 0.35 * sim.derived().h / (sim.derived().c0 + spec.expected_speed);
-  const CubicSpline2D kernel(sim.derived().h);
-  std::vector<Vec2> expected;
-  std::vector<double> weight;
-  for (std::size_t i : picked) {
-    const double vi = p.mass[i] / p.rho[i];
-    Vec2 sum = Vec2::Zero();
-    for (std::size_t j = 0; j < p.size(); ++j) {
-      if (j == i) continue;
-      const Vec2 d = sim.box().separation(p.x[i], p.x[j]);
-      const double r = d.norm();
-      if (r >= kernel.support) continue;
-      const double vj = p.mass[j] / p.rho[j];
-      sum += (vi * vi + vj * vj) * kernel.pressureGradFactor(r) * d;
-    }
-    const Vec2 a_b = -(0.04 * p.rho0[i] * sim.derived().c0 * sim.derived().c0 / p.mass[i]) * sum;
-    const double s = std::clamp((nearestNode(p.x[i]) - r0) / (support - r0), 0.0, 1.0);
-    weight.push_back(s * s * (3 - 2 * s));
-    expected.push_back(weight.back() * dt * tau * a_b);
-  }
-  ASSERT_TRUE(sim.step(dt));
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t i = picked[k];
-    const Vec2 extra = sim.particles().x[i] - x0[k] - 0.5 * dt * dt * a0[k];
-    std::printf("nearest node %.2f dx: weight %.3f, drift %.3e m (expected %.3e m)\n",
-                nearestNode(x0[k]) / dx, weight[k], extra.norm(), expected[k].norm());
-    // The same tolerance as above (single-precision terms in a cancelling sum), on the size of
-    // the unweighted drift: a weight that is wrong, or not applied, is off by order one of it.
-    const double scale = weight[k] > 0 ? expected[k].norm() / weight[k] : 0.0;
-    if (k == 0) {
-      EXPECT_EQ(weight[k], 0.0);  // the picked particle lies within r0
-      // No drift at all: what is left is the rounding of the momentum's part (dt^2/2 a(0)).
-      EXPECT_LT(extra.norm(), 1e-9 * dx);
-    } else {
-      EXPECT_GT(weight[k], 0.0);
-      EXPECT_LT((extra - expected[k]).norm(), 1e-5 * scale);
-    }
-  }
-  EXPECT_GT(weight[1], 0.05);  // between: neither off nor full
-  EXPECT_LT(weight[1], 0.95);
-  EXPECT_EQ(weight[2], 1.0);
 }
 
 // The background acceleration is not part of the saved state; a restored run recomputes it and
