@@ -428,6 +428,15 @@ class Coordinator {
       }
       const FolderState s = inspectRunFolder(j.dir, j.resolved);
       const bool failed_before = r.record.value("status", "") == "failed";
+      // Not run here yet (or a link made by an earlier sweep): a study outside this sweep may
+      // have run the same scene in DIR (the shared two-cell case, swept one study at a time).
+      std::error_code ec;
+      if (s.kind == FolderState::Fresh || fs::is_symlink(j.dir, ec))
+        if (const auto other = completeElsewhere(j.resolved)) {
+          r.status = "complete";
+          elsewhere_[i] = *other;
+          continue;
+        }
       if (s.kind == FolderState::Complete) {
         r.status = "complete";
         // The folder's numbers, also over a record left by an interrupted attempt at this run.
@@ -441,6 +450,32 @@ class Coordinator {
       }
     }
     for (std::size_t i = 0; i < jobs_.size(); ++i) linkShared(i);
+  }
+
+  // The folder (relative to DIR) of a complete run of scene `resolved` that a study outside
+  // this sweep made in DIR, as its record in sweep.json names it; links are not followed (the
+  // run they point to has a record of its own). Each such folder's scene is read once.
+  std::optional<std::string> completeElsewhere(const std::string& resolved) {
+    if (!elsewhere_scanned_) {
+      elsewhere_scanned_ = true;
+      std::error_code ec;
+      for (const json& v : other_variations_) {
+        if (v.value("status", "") != "complete" || !v.contains("dir") || !v["dir"].is_string()) continue;
+        const std::string rel = v["dir"];
+        const fs::path d = plan_.out / rel;
+        if (fs::is_symlink(d, ec) || !fs::is_regular_file(d / "diagnostics.h5", ec)) continue;
+        try {
+          H5::Exception::dontPrint();
+          H5::H5File f((d / "diagnostics.h5").string(), H5F_ACC_RDONLY);
+          if (rootText(f, "status") == "complete")
+            runs_elsewhere_.emplace(sceneIdentity(rootText(f, "scene")), rel);
+        } catch (const std::exception&) {
+        }
+      }
+    }
+    const auto it = runs_elsewhere_.find(resolved);
+    if (it == runs_elsewhere_.end()) return std::nullopt;
+    return it->second;
   }
 
   // Runs kept from an earlier layout of the folder, moved to the folder of the job that runs
@@ -521,8 +556,10 @@ class Coordinator {
   // A shared variation's folder is a relative link to the first one's.
   void linkShared(std::size_t i) {
     const SweepJob& j = plan_.jobs[i];
-    if (j.same_as < 0) return;
-    const fs::path target = plan_.jobs[std::size_t(j.same_as)].dir;
+    const auto other = elsewhere_.find(i);
+    if (j.same_as < 0 && other == elsewhere_.end()) return;
+    const fs::path target = other != elsewhere_.end() ? plan_.out / other->second
+                                                      : plan_.jobs[std::size_t(j.same_as)].dir;
     std::error_code ec;
     if (fs::is_symlink(j.dir, ec)) return;
     if (fs::exists(j.dir, ec)) {
@@ -799,7 +836,10 @@ class Coordinator {
       v["set"] = job.overrides;
       if (job.dx > 0) v["dx"] = job.dx;
       v["expected_cost"] = job.cost;
-      if (job.same_as >= 0) {
+      if (const auto other = elsewhere_.find(i); other != elsewhere_.end()) {
+        v["same_as"] = other->second;  // a run of a study outside this sweep: its folder
+        v["status"] = "complete";
+      } else if (job.same_as >= 0) {
         const SweepJob& first = plan_.jobs[std::size_t(job.same_as)];
         v["same_as"] = first.study + "/" + first.label();
         v["status"] = jobs_[std::size_t(job.same_as)].status;
@@ -838,6 +878,10 @@ class Coordinator {
   SweepTransport* mpi_;
   std::vector<JobRecord> jobs_;
   std::vector<json> other_studies_, other_variations_;  // of studies this sweep does not run
+  // Jobs whose scene a study outside this sweep has run in DIR: that run's folder (relative).
+  std::map<std::size_t, std::string> elsewhere_;
+  std::map<std::string, std::string> runs_elsewhere_;  // scene identity -> folder
+  bool elsewhere_scanned_ = false;
   std::vector<Worker> workers_;
   std::set<std::size_t> ran_;  // jobs run in this sweep (their cost counts for the ETA)
   bool tty_;

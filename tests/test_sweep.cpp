@@ -302,6 +302,34 @@ TEST(Sweep, VariationsOfTheSameSceneRunOnce) {
   EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
 }
 
+// A study swept on its own into the folder of another that has run the same scene (the shared
+// two-cell case, one study at a time) does not run it again: its folder links to that run, and
+// sweep.json names it. So does a second sweep of the study.
+TEST(Sweep, SceneRunByAStudyOutsideTheSweepIsNotRunAgain) {
+  const fs::path dir = scratch("shared_elsewhere");
+  std::ofstream(dir / "a.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"base_a\"\n";
+  std::ofstream(dir / "b.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"base_b\"\n"
+                                << "set = [\"cells[1].bending_stiffness=5e-10\"]\n"  // the shipped value
+                                << "[[variation]]\nname = \"y\"\nset = [\"cells[1].bending_stiffness=1e-9\"]\n";
+  const std::string tail = kCoarse + " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>>" +
+                           (dir / "log").string();
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "a.toml").string() + tail), 0) << "see " << dir / "log";
+  for (int pass = 0; pass < 2; ++pass) {
+    ASSERT_EQ(sh(kBin + " sweep " + (dir / "b.toml").string() + tail), 0) << "see " << dir / "log";
+    const json sweep = readJson(dir / "out" / "sweep.json");
+    std::map<std::string, json> runs;
+    for (const json& v : sweep["variations"]) runs[v["study"].get<std::string>() + "/" + v["variation"].get<std::string>()] = v;
+    ASSERT_EQ(runs.size(), 3u) << sweep.dump(1);
+    EXPECT_EQ(runs["b/base_b"]["same_as"], "a/base_a") << "pass " << pass;
+    EXPECT_EQ(runs["b/base_b"]["status"], "complete");
+    EXPECT_FALSE(runs["b/base_b"].contains("starts")) << "b/base_b ran: " << sweep.dump(1);
+    EXPECT_EQ(runs["a/base_a"]["starts"].size(), 1u);
+    EXPECT_EQ(runs["b/y"]["starts"].size(), 1u) << "b/y ran again on pass " << pass;
+    EXPECT_TRUE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+    EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
+  }
+}
+
 // A sweep of one study and a later sweep of it with another into the same folder share its
 // runs (both write DIR/<study>/<variation>); a run in the one-study layout of earlier versions
 // (DIR/<variation>) is moved there, not started again.
