@@ -45,7 +45,11 @@ endif()
 # A switch over an enum must name every value (the GUI script verbs rely on it).
 add_compile_options(-Wall -Wextra -Werror=switch)
 # sqrt without errno handling vectorises (7x faster pair loops); the solver never reads errno.
-add_compile_options(-fno-math-errno)
+# Without -fno-trapping-math GCC may not compute a root or a division in a lane whose result a
+# select then drops, unless the target can mask it: with AVX-512 the pair loops vectorise, for
+# AVX2 (RBCFLOW_NATIVE=OFF, -march=x86-64-v3) they stayed scalar. The solver never reads the
+# floating-point exception flags.
+add_compile_options(-fno-math-errno -fno-trapping-math)
 if(RBCFLOW_NATIVE)
   add_compile_options(-march=native)
 endif()
