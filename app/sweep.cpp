@@ -182,22 +182,34 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
 
 // ---- run folders --------------------------------------------------------------------------
 
+namespace {
+// The scene identity and the status of the closed diagnostics file in dir, if it has one.
+struct ClosedRun {
+  std::string identity, status;
+};
+std::optional<ClosedRun> closedRun(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "diagnostics.h5", ec)) return std::nullopt;
+  H5::Exception::dontPrint();
+  try {
+    H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
+    return ClosedRun{sceneIdentity(rootText(f, "scene")), rootText(f, "status")};
+  } catch (const H5::Exception&) {
+    return std::nullopt;
+  }
+}
+}  // namespace
+
 FolderState inspectRunFolder(const fs::path& dir, const std::string& resolved) {
   FolderState s;
   std::error_code ec;
   H5::Exception::dontPrint();
   // A closed diagnostics file of this scene says how the run ended.
-  if (fs::is_regular_file(dir / "diagnostics.h5", ec)) {
-    try {
-      H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
-      if (sceneIdentity(rootText(f, "scene")) == resolved) {
-        s.status = rootText(f, "status");
-        if (s.status == "complete") s.kind = FolderState::Complete;
-        else if (s.status.rfind("diverged", 0) == 0) s.kind = FolderState::Failed;
-        if (s.kind != FolderState::Fresh) return s;
-      }
-    } catch (const H5::Exception&) {
-    }
+  if (const auto run = closedRun(dir); run && run->identity == resolved) {
+    s.status = run->status;
+    if (s.status == "complete") s.kind = FolderState::Complete;
+    else if (s.status.rfind("diverged", 0) == 0) s.kind = FolderState::Failed;
+    if (s.kind != FolderState::Fresh) return s;
   }
   // Otherwise a checkpoint of this scene is where it continues.
   if (fs::is_regular_file(dir / "checkpoint.h5", ec)) {
@@ -463,14 +475,9 @@ class Coordinator {
         if (v.value("status", "") != "complete" || !v.contains("dir") || !v["dir"].is_string()) continue;
         const std::string rel = v["dir"];
         const fs::path d = plan_.out / rel;
-        if (fs::is_symlink(d, ec) || !fs::is_regular_file(d / "diagnostics.h5", ec)) continue;
-        try {
-          H5::Exception::dontPrint();
-          H5::H5File f((d / "diagnostics.h5").string(), H5F_ACC_RDONLY);
-          if (rootText(f, "status") == "complete")
-            runs_elsewhere_.emplace(sceneIdentity(rootText(f, "scene")), rel);
-        } catch (const std::exception&) {
-        }
+        if (fs::is_symlink(d, ec)) continue;
+        if (const auto run = closedRun(d); run && run->status == "complete")
+          runs_elsewhere_.emplace(run->identity, rel);
       }
     }
     const auto it = runs_elsewhere_.find(resolved);
