@@ -300,10 +300,14 @@ int runCommand(const RunOptions& o) {
     }
   }
   // Row k of the diagnostics is at t = k * interval; every frame_every-th row is also a frame.
-  // A restart at an output time writes that row again, from the restored state.
+  // A restart at an output time writes that row again, from the restored state. That is also a
+  // run's last row, written at time.end, which k * interval may miss by a rounding error (a run
+  // continued to a later end from its final checkpoint).
   const double interval = spec->output_interval > 0 ? spec->output_interval : spec->end_time;
-  std::uint64_t k = nextRow(sim.time(), interval);
-  const std::uint64_t first_row = ckpt && sim.time() != double(k - 1) * interval ? k : k - 1;
+  const double t0 = sim.time();
+  std::uint64_t k = nextRow(t0 * (1 + 1e-12), interval);
+  const bool at_row = std::abs(double(k - 1) * interval - t0) <= 1e-12 * t0;
+  const std::uint64_t first_row = ckpt && !at_row ? k : k - 1;
   const std::uint64_t every_row = std::uint64_t(spec->frame_every);
   if (ckpt) resume = RunOutput::Resume{sim.stepCount(), sim.time(),
                                        std::size_t((first_row + every_row - 1) / every_row)};

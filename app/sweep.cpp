@@ -29,6 +29,7 @@
 #include "solver/file_io.hpp"
 #include "solver/h5_text.hpp"
 #include "solver/scene_check.hpp"
+#include "solver/scene_params.hpp"
 #include "solver/scene_parse.hpp"
 #include "solver/scene_write.hpp"
 #include "solver/snapshot.hpp"
@@ -107,6 +108,7 @@ std::optional<SceneSpec> prepareSweepJob(SweepJob& j, bool print, const std::str
   if (print) printErrors(errors, prefix);
   if (!errors.empty() || !spec) return std::nullopt;
   j.resolved = sceneIdentity(*spec);
+  j.end_time = spec->end_time;
   const Derived d = derive(*spec);
   const double dt = spec->dt > 0 ? spec->dt : d.limits.smallest();
   j.cost = double(d.nx) * d.ny * spec->end_time / dt;
@@ -183,9 +185,10 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
 // ---- run folders --------------------------------------------------------------------------
 
 namespace {
-// The scene identity and the status of the closed diagnostics file in dir, if it has one.
+// The scene (as stored), its identity and the status of the closed diagnostics file in dir, if
+// it has one.
 struct ClosedRun {
-  std::string identity, status;
+  std::string scene, identity, status;
 };
 std::optional<ClosedRun> closedRun(const fs::path& dir) {
   std::error_code ec;
@@ -193,30 +196,46 @@ std::optional<ClosedRun> closedRun(const fs::path& dir) {
   H5::Exception::dontPrint();
   try {
     H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
-    return ClosedRun{sceneIdentity(rootText(f, "scene")), rootText(f, "status")};
+    const std::string scene = rootText(f, "scene");
+    return ClosedRun{scene, sceneIdentity(scene), rootText(f, "status")};
   } catch (const H5::Exception&) {
     return std::nullopt;
   }
 }
 }  // namespace
 
-FolderState inspectRunFolder(const fs::path& dir, const std::string& resolved) {
+FolderState inspectRunFolder(const fs::path& dir, const SweepJob& job) {
   FolderState s;
   std::error_code ec;
   H5::Exception::dontPrint();
   // A closed diagnostics file of this scene says how the run ended.
-  if (const auto run = closedRun(dir); run && run->identity == resolved) {
+  const auto run = closedRun(dir);
+  if (run && run->identity == job.resolved) {
     s.status = run->status;
     if (s.status == "complete") s.kind = FolderState::Complete;
     else if (s.status.rfind("diverged", 0) == 0) s.kind = FolderState::Failed;
     if (s.kind != FolderState::Fresh) return s;
   }
-  // Otherwise a checkpoint of this scene is where it continues.
+  // A complete run of this scene to an earlier end: the scene it ran, with the job's end time,
+  // is the job's.
+  std::optional<SceneSpec> earlier;
+  if (run && run->status == "complete")
+    if (const ParseResult p = parseSceneString(run->scene, "stored scene");
+        p.spec && p.spec->end_time < job.end_time) {
+      SceneSpec longer = *p.spec;
+      longer.end_time = job.end_time;
+      if (sceneIdentity(longer) == job.resolved) earlier = p.spec;
+    }
+  // Otherwise a checkpoint of this scene is where it continues; of the earlier run, at its end,
+  // where the longer run continues.
   if (fs::is_regular_file(dir / "checkpoint.h5", ec)) {
     try {
       const Checkpoint c = readCheckpoint((dir / "checkpoint.h5").string());
-      if (sceneIdentity(c.scene) == resolved) {
-        s.kind = FolderState::Resumable;
+      const std::string identity = sceneIdentity(c.scene);
+      if (identity == job.resolved) s.kind = FolderState::Resumable;
+      else if (earlier && identity == run->identity && c.state.t >= earlier->end_time)
+        s.kind = FolderState::Extendable;
+      if (s.kind != FolderState::Fresh) {
         s.status = c.status;
         s.step = c.state.step;
         s.t = c.state.t;
@@ -269,7 +288,7 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
                  const std::function<void(double fraction)>& on_progress) {
   std::error_code ec;
   fs::create_directories(job.dir, ec);
-  const FolderState state = fresh ? FolderState{} : inspectRunFolder(job.dir, job.resolved);
+  const FolderState state = fresh ? FolderState{} : inspectRunFolder(job.dir, job);
   RunOptions run;
   run.out = job.dir.string();
   run.threads = o.threads;
@@ -278,12 +297,18 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
   run.checkpoint_seconds = o.checkpoint_seconds;
   if (on_progress) run.on_progress = [&](double f, std::uint64_t) { on_progress(f); };
   json r;
-  if (state.kind == FolderState::Resumable) {
+  if (state.kind == FolderState::Resumable || state.kind == FolderState::Extendable) {
     run.restart = (job.dir / "checkpoint.h5").string();
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "resumed at step %llu (t = %.6g s)",
-                  static_cast<unsigned long long>(state.step), state.t);
+    char buf[128];
+    if (state.kind == FolderState::Resumable)
+      std::snprintf(buf, sizeof buf, "resumed at step %llu (t = %.6g s)",
+                    static_cast<unsigned long long>(state.step), state.t);
+    else
+      std::snprintf(buf, sizeof buf, "extended from its end at step %llu (t = %.6g s) to t = %.6g s",
+                    static_cast<unsigned long long>(state.step), state.t, job.end_time);
     r["start"] = buf;
+    // The run to an earlier end goes on to this job's (the checkpoint's scene, otherwise the same).
+    if (state.kind == FolderState::Extendable) run.overrides = {"time.end=" + formatNumber(job.end_time)};
   } else {
     // From the start: a checkpoint or journal left by another scene, or by a failed run that is
     // retried, must not be continued.
@@ -438,7 +463,7 @@ class Coordinator {
         r.status = "same";
         continue;
       }
-      const FolderState s = inspectRunFolder(j.dir, j.resolved);
+      FolderState s = inspectRunFolder(j.dir, j);
       const bool failed_before = r.record.value("status", "") == "failed";
       // Not run here yet (or a link made by an earlier sweep): a study outside this sweep may
       // have run the same scene in DIR (the shared two-cell case, swept one study at a time).
@@ -449,6 +474,8 @@ class Coordinator {
           elsewhere_[i] = *other;
           continue;
         }
+      if (fs::is_symlink(j.dir, ec) && s.kind != FolderState::Complete && s.kind != FolderState::Resumable)
+        s = unlinkFolder(j, s);
       if (s.kind == FolderState::Complete) {
         r.status = "complete";
         // The folder's numbers, also over a record left by an interrupted attempt at this run.
@@ -462,6 +489,31 @@ class Coordinator {
       }
     }
     for (std::size_t i = 0; i < jobs_.size(); ++i) linkShared(i);
+  }
+
+  // A job's folder that links to a run of another scene (made when both studies ran the same
+  // scene, before one of them changed: a longer time.end, another variation) is neither
+  // continued nor cleared through the link, which would change the other study's run. The job
+  // gets a folder of its own: a copy of that run when it extends it, else an empty one.
+  FolderState unlinkFolder(const SweepJob& j, FolderState s) {
+    std::error_code ec;
+    const fs::path target = fs::canonical(j.dir, ec);
+    fs::remove(j.dir, ec);  // the link only
+    if (!ec && s.kind == FolderState::Extendable) {
+      fs::copy(target, j.dir, fs::copy_options::recursive, ec);
+      if (!ec) {
+        std::fprintf(stderr, "rbcflow sweep: %s: linked to %s, a run to an earlier end; copied, "
+                     "to be extended from its end\n", j.dir.c_str(), target.c_str());
+        return s;
+      }
+      std::fprintf(stderr, "rbcflow sweep: %s: cannot copy %s (%s); its run starts from the "
+                   "beginning\n", j.dir.c_str(), target.c_str(), ec.message().c_str());
+      fs::remove_all(j.dir, ec);
+    } else {
+      std::fprintf(stderr, "rbcflow sweep: %s: linked to %s, a run of another scene; the link "
+                   "goes and the job runs in its own folder\n", j.dir.c_str(), target.c_str());
+    }
+    return FolderState{};
   }
 
   // The folder (relative to DIR) of a complete run of scene `resolved` that a study outside
@@ -515,7 +567,7 @@ class Coordinator {
       fs::path before = j.replica >= 0 ? var_before / j.dir.filename() : var_before;
       auto holdsRun = [&](const fs::path& d) {
         return d != runner.dir && !fs::is_symlink(d, ec) &&
-               inspectRunFolder(d, runner.resolved).kind != FolderState::Fresh;
+               inspectRunFolder(d, runner).kind != FolderState::Fresh;
       };
       if (!holdsRun(before)) {
         if (j.replica != 0 || !holdsRun(var_dir)) continue;
@@ -851,6 +903,7 @@ class Coordinator {
         v["same_as"] = first.study + "/" + first.label();
         v["status"] = jobs_[std::size_t(job.same_as)].status;
       } else {
+        v.erase("same_as");  // a run of its own, also where an earlier sweep shared another's
         v["status"] = jobs_[i].status;
         cpu += v.value("cpu_seconds", 0.0);
       }

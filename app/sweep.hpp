@@ -40,6 +40,7 @@ struct SweepJob {
   std::filesystem::path dir;  // run folder: DIR/<study>/<variation>[/replica_<r>]
   std::string resolved;       // the resolved scene, less its source comment: what the folder
                               // must hold (sceneIdentity)
+  double end_time = 0;        // the resolved scene's time.end [s]
   double cost = 0;            // expected particle-steps (fluid lattice x end time / dt: the
                               // fixed step, or the limit at rest)
   int same_as = -1;           // an earlier job with the same resolved scene: its folder is shared
@@ -70,13 +71,15 @@ std::optional<SceneSpec> prepareSweepJob(SweepJob& j, bool print, const std::str
 std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print = true);
 
 // What a run folder holds for `resolved` (a SweepJob's).
+// Extendable: a complete run of the job's scene up to an earlier time.end (a study that now
+// runs longer), which continues from its final checkpoint.
 struct FolderState {
-  enum Kind { Fresh, Complete, Failed, Resumable } kind = Fresh;
+  enum Kind { Fresh, Complete, Failed, Resumable, Extendable } kind = Fresh;
   std::string status;  // the diagnostics' status, or the checkpoint's
   std::uint64_t step = 0;
   double t = 0;
 };
-FolderState inspectRunFolder(const std::filesystem::path& dir, const std::string& resolved);
+FolderState inspectRunFolder(const std::filesystem::path& dir, const SweepJob& job);
 
 // Run one job to its end: from its checkpoint when the folder holds one of its scene, else from
 // the start (always from the start with `fresh`). Returns its record for sweep.json: status

@@ -88,6 +88,7 @@ StudyResult parseStudyFile(const std::string& path) {
 
   // Top-level keys.
   std::string default_scene;
+  std::vector<std::string> default_overrides;
   int default_replicas = 1;
   // A replica count: a whole number from 1 to kMaxReplicas.
   auto replicasOf = [&](const toml::node& n, const std::string& key, int& out) {
@@ -95,6 +96,17 @@ StudyResult parseStudyFile(const std::string& path) {
     if (n.is_integer() && k && *k >= 1 && *k <= kMaxReplicas) out = int(*k);
     else r.errors.push_back(errorAt(path, &n, key, "expected a whole number of replicas from 1 to " +
                                                        std::to_string(kMaxReplicas)));
+  };
+  // A `set` array: scene-key overrides "key.path=value".
+  auto overridesOf = [&](const toml::node& n, const std::string& key, std::vector<std::string>& out) {
+    const toml::array* a = n.as_array();
+    bool ok = a != nullptr;
+    if (a)
+      for (const auto& item : *a) {
+        if (auto s = item.value<std::string>()) out.push_back(*s);
+        else ok = false;
+      }
+    if (!ok) r.errors.push_back(errorAt(path, &n, key, "expected an array of strings \"key.path=value\""));
   };
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
@@ -110,9 +122,11 @@ StudyResult parseStudyFile(const std::string& path) {
       else r.errors.push_back(errorAt(path, &v, key, "expected one of " + findingsSectionList()));
     } else if (key == "replicas") {
       replicasOf(v, key, default_replicas);
+    } else if (key == "set") {
+      overridesOf(v, key, default_overrides);
     } else if (key != "variation") {
       r.errors.push_back(errorAtKey(path, k, key, "unknown key; a study has title, scene, "
-                                                   "findings, replicas and [[variation]] blocks"));
+                                                   "findings, replicas, set and [[variation]] blocks"));
     }
   }
 
@@ -134,6 +148,7 @@ StudyResult parseStudyFile(const std::string& path) {
     Variation v;
     v.scene = default_scene;
     v.replicas = default_replicas;
+    v.overrides = default_overrides;  // the study's, before the variation's own
     for (const auto& [k, node] : *vt) {
       const std::string key = base + "." + std::string(k.str());
       if (k.str() == "name") {
@@ -144,15 +159,7 @@ StudyResult parseStudyFile(const std::string& path) {
         if (auto s = node.value<std::string>()) v.scene = resolve(*s);
         else r.errors.push_back(errorAt(path, &node, key, "expected a string (a scene file)"));
       } else if (k.str() == "set") {
-        const toml::array* a = node.as_array();
-        bool ok = a != nullptr;
-        if (a)
-          for (const auto& item : *a) {
-            if (auto s = item.value<std::string>()) v.overrides.push_back(*s);
-            else ok = false;
-          }
-        if (!ok) r.errors.push_back(errorAt(path, &node, key, "expected an array of strings "
-                                                               "\"key.path=value\""));
+        overridesOf(node, key, v.overrides);
       } else if (k.str() == "replicas") {
         replicasOf(node, key, v.replicas);
       } else {

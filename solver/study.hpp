@@ -12,7 +12,8 @@ namespace rbcflow {
 struct Variation {
   std::string name;                    // also the output sub-folder
   std::string scene;                   // scene file, resolved against the study's folder
-  std::vector<std::string> overrides;  // key.path=value, as for rbcflow run --set
+  std::vector<std::string> overrides;  // key.path=value, as for rbcflow run --set: the study's
+                                       // top-level set, then the variation's own
   int replicas = 1;                    // runs that differ only by domain.lattice_seed
 };
 
@@ -35,6 +36,7 @@ struct StudyResult {
 //                                          `rbcflow report` checks: validation, 3.2 ... 3.6)
 //   replicas = 4                          (optional, 1 to kMaxReplicas: every variation as K
 //                                          runs differing only by domain.lattice_seed)
+//   set = ["time.end=7e-4", ...]          (optional: overrides of every variation, before its own)
 //   [[variation]]
 //   name = "kb_x50"                       (letters, digits, '_', '-', '.')
 //   scene = "..."                         (optional, overrides the default)

@@ -179,7 +179,8 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"kb_leading_x50", "stiffness_leading.toml", "", {}},
         HardCase{"kb_leading_x0.01", "stiffness_leading.toml", "", {}},
         HardCase{"kb_trailing_x0.001", "stiffness_trailing.toml", "", {}},
-        HardCase{"l2_3um", "spacing.toml", "", {}},
+        // The study runs to 0.7 ms (its finding h); the hard case is its first 0.4 ms.
+        HardCase{"l2_3um", "spacing.toml", "", {"time.end=4e-4"}},
         // The 9.03 um cell leaves 0.31 um to each wall of the 9.6 um channel, less than the
         // 0.4 um spacing the wall check asks for; at 0.3 um it fits, and the channel is made
         // 50.1 um long (167 spacings; 50 um is not a multiple of 0.3 um).

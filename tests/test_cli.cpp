@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -278,6 +279,29 @@ TEST(Cli, RestartAfterSigkillKeepsEveryRowBeforeTheCheckpoint) {
     EXPECT_EQ(datasetBytes(whole / "diagnostics.h5", d), datasetBytes(cut / "diagnostics.h5", d)) << d;
   EXPECT_EQ(text(whole / "series.pvd"), text(cut / "series.pvd"));
   EXPECT_FALSE(fs::exists(cut / "diagnostics.h5.ckpt"));  // a closed run needs no journal
+}
+
+// A run continued to a later end from its final checkpoint keeps every row, also the last one,
+// written at time.end where k * output.interval misses it by a rounding error (3 x 0.15 < 0.45;
+// before 2026-12-24 that row was lost), and its rows are those of the run straight to the later end up
+// to that rounding in t.
+TEST(Cli, RunContinuedPastItsEndKeepsItsLastRow) {
+  const fs::path ext = scratch("extend"), whole = scratch("extend_whole");
+  const std::string scene = kScenes + "poiseuille.toml --set output.interval=0.15";
+  ASSERT_EQ(run("run " + scene + " --set time.end=0.45 --out " + ext.string()), 0);
+  ASSERT_EQ(run("run --restart " + (ext / "checkpoint.h5").string() + " --set time.end=0.9"), 0);
+  ASSERT_EQ(run("run " + scene + " --set time.end=0.9 --out " + whole.string()), 0);
+  auto times = [](const fs::path& file) {
+    H5::DataSet d = H5::H5File(file.string(), H5F_ACC_RDONLY).openDataSet("/global/t");
+    std::vector<double> t(d.getSpace().getSimpleExtentNpoints());
+    d.read(t.data(), H5::PredType::NATIVE_DOUBLE);
+    return t;
+  };
+  const std::vector<double> a = times(ext / "diagnostics.h5"), b = times(whole / "diagnostics.h5");
+  ASSERT_EQ(a.size(), 7u) << "rows lost or repeated";
+  ASSERT_EQ(b.size(), 7u);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_NEAR(a[i], b[i], 1e-12 * b[i]) << "row " << i;  // k x interval against time.end, rounded
 }
 
 // Output issue item 3: --restart refuses what is not a checkpoint, before writing anything.

@@ -74,7 +74,7 @@ TEST(Study, ErrorsNameTheFileLineAndKey) {
   const StudyResult r = parseStudyFile(p.string());
   ASSERT_EQ(r.errors.size(), 3u);
   EXPECT_EQ(r.errors[0].format(), p.string() + ":2:1: colour: unknown key; a study has title, "
-                                               "scene, findings, replicas and [[variation]] blocks");
+                                               "scene, findings, replicas, set and [[variation]] blocks");
   EXPECT_EQ(r.errors[1].key, "variation[1].set");
   EXPECT_EQ(r.errors[2].reason, "duplicate name 'x'");
 }
@@ -97,6 +97,23 @@ TEST(Study, ReplicasComeFromTheStudyOrTheVariation) {
     EXPECT_EQ(e.errors[0].format(), q.string() + ":2:12: replicas: expected a whole number of "
                                                  "replicas from 1 to 100") << bad;
   }
+}
+
+// A top-level set applies to every variation, before the variation's own (which so wins).
+TEST(Study, TopLevelSetComesBeforeEachVariationsOwn) {
+  const fs::path p = writeStudy("top_set", "scene = \"a.toml\"\nset = [\"time.end=7e-4\"]\n"
+                                            "[[variation]]\nname = \"x\"\n[[variation]]\nname = \"y\"\n"
+                                            "set = [\"time.end=1e-4\", \"cells[0].radius=3e-6\"]\n");
+  const StudyResult r = parseStudyFile(p.string());
+  ASSERT_TRUE(r.ok()) << r.errors[0].format();
+  EXPECT_EQ(r.study.variations[0].overrides, std::vector<std::string>{"time.end=7e-4"});
+  EXPECT_EQ(r.study.variations[1].overrides,
+            (std::vector<std::string>{"time.end=7e-4", "time.end=1e-4", "cells[0].radius=3e-6"}));
+  const fs::path q = writeStudy("top_set_bad", "scene = \"a.toml\"\nset = \"time.end=1\"\n"
+                                                "[[variation]]\nname = \"x\"\n");
+  const StudyResult e = parseStudyFile(q.string());
+  ASSERT_EQ(e.errors.size(), 1u);
+  EXPECT_EQ(e.errors[0].format(), q.string() + ":2:7: set: expected an array of strings \"key.path=value\"");
 }
 
 TEST(Study, AStudyWithoutVariationsIsRejected) {

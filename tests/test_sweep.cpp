@@ -330,6 +330,49 @@ TEST(Sweep, SceneRunByAStudyOutsideTheSweepIsNotRunAgain) {
   }
 }
 
+// A study that now runs longer (a later time.end, here in its top-level set) continues each
+// complete run from its end instead of starting it again, bitwise the run straight to the new
+// end (each old end is a row time, as in the shipped scenes: 2 x 1e-5 = 2e-5). A run it shared
+// with another study through a link is copied first: the other study's run stays as it was.
+TEST(Sweep, StudyRunLongerExtendsItsRunsFromTheirEnds) {
+  const fs::path dir = scratch("extend");
+  const std::string interval = " --set output.interval=1e-5";
+  auto study = [&](const char* name, const char* end) {
+    std::ofstream(dir / (std::string(name) + ".toml"))
+        << "scene = \"" << kScene << "\"\nset = [\"time.end=" << end << "\"]\n[[variation]]\nname = \"base_"
+        << name << "\"\n";
+  };
+  auto sweep = [&](const char* name, const fs::path& out) {
+    return sh(kBin + " sweep " + (dir / (std::string(name) + ".toml")).string() + kCoarse + interval +
+              " --out " + out.string() + " 2>>" + (dir / "log").string());
+  };
+  study("a", "2e-5");
+  study("b", "2e-5");
+  ASSERT_EQ(sweep("a", dir / "out"), 0) << "see " << dir / "log";
+  ASSERT_EQ(sweep("b", dir / "out"), 0) << "see " << dir / "log";
+  ASSERT_TRUE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+  const auto a_before = datasets(dir / "out" / "a" / "base_a" / "diagnostics.h5");
+
+  study("b", "4e-5");
+  for (int pass = 0; pass < 2; ++pass) {
+    ASSERT_EQ(sweep("b", dir / "out"), 0) << "see " << dir / "log";
+    const json rec = readJson(dir / "out" / "sweep.json");
+    json b;
+    for (const json& v : rec["variations"])
+      if (v["study"] == "b") b = v;
+    EXPECT_EQ(b["status"], "complete") << rec.dump(1);
+    EXPECT_FALSE(b.contains("same_as")) << rec.dump(1);
+    ASSERT_EQ(b["starts"].size(), 1u) << "pass " << pass << ": " << rec.dump(1);
+    EXPECT_EQ(b["starts"][0].get<std::string>().rfind("extended from its end", 0), 0u) << rec.dump(1);
+    EXPECT_DOUBLE_EQ(b["t"].get<double>(), 4e-5);
+  }
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+  EXPECT_TRUE(datasets(dir / "out" / "a" / "base_a" / "diagnostics.h5") == a_before)
+      << "the other study's run changed";
+  ASSERT_EQ(sweep("b", dir / "straight"), 0) << "see " << dir / "log";
+  expectSameRun(dir / "out" / "b" / "base_b", dir / "straight" / "b" / "base_b");
+}
+
 // A sweep of one study and a later sweep of it with another into the same folder share its
 // runs (both write DIR/<study>/<variation>); a run in the one-study layout of earlier versions
 // (DIR/<variation>) is moved there, not started again.
