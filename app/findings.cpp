@@ -69,6 +69,23 @@ int roleIndex(const StudyRun& r, const std::string& role) {
 
 double endTime(const StudyRun& r) { return r.diag->t.back(); }
 
+// When a cell of a periodic capillary driven by the inlet band first comes within a cell length
+// (its centre 2 r_c) of the band at the seam x = L [ms], or infinity. The band drives only the
+// plasma in it, so a cell that reaches it stops there and blocks the channel: in the 50 µm
+// capillary the leading cell of two does at about 0.5 ms (its velocity from 80 to 4 mm/s and its
+// DI from 1.0 to 0.3 by 0.6 ms), and what follows is not the paper's capillary.
+double bandReached(const StudyRun& r) {
+  const SceneSpec& s = *r.spec;
+  if (s.drive_mode != DriveMode::InletBand || s.left.type != SideType::Periodic) return INFINITY;
+  const render::RunDiagnostics& d = *r.diag;
+  for (std::size_t i = 0; i < d.t.size(); ++i)
+    for (std::size_t k = 0; k < d.cells.size() && k < s.cells.size(); ++k)
+      if (i < d.cells[k].centroid_x.size() &&
+          d.cells[k].centroid_x[i] + 2 * s.cells[k].radius * 1e6 >= s.length * 1e6)
+        return d.t[i];
+  return INFINITY;
+}
+
 // Where a section's findings go, and what decides nothing: runs that stop before the paper's
 // time `paper` [ms] (t < paper), and, for a trend over a study's variations, runs missing.
 struct Sink {
@@ -410,10 +427,18 @@ void spacing(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
   {
     Check c(sink, "§3.3 h", "The DIs settle after about 0.6 ms",
             "|dDI/dt| after 0.6 ms below a tenth of its mean over 0.1-0.2 ms, for both cells");
-    double t_end = INFINITY;
-    for (const Pair& x : p) t_end = std::min(t_end, endTime(*x.run));
-    if (p.empty() || t_end < 0.7) c.notRun(p.empty() ? std::string("needs the two-cell runs")
-                                               : fmt("the runs end at %.3g ms; this needs 0.7 ms or more", t_end));
+    double t_end = INFINITY, t_band = INFINITY;
+    for (const Pair& x : p) {
+      t_end = std::min(t_end, endTime(*x.run));
+      t_band = std::min(t_band, bandReached(*x.run));
+    }
+    if (p.empty()) c.notRun("needs the two-cell runs");
+    else if (t_end < 0.7) c.notRun(fmt("the runs end at %.3g ms; this needs 0.7 ms or more", t_end));
+    else if (t_band < 0.7)
+      c.notRun("a cell comes within a cell length (2 r_c) of the inlet band at the periodic seam "
+               "at " + fmt("%.2f", t_band) + " ms, and stops in it (the band drives only plasma): "
+               "the DIs after that are of a blocked channel. This needs a channel in which no "
+               "cell reaches the seam by 0.7 ms");
     else {
       bool all = true;
       std::string s;

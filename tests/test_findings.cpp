@@ -2,6 +2,8 @@
 // boundaries, and a finding whose runs are missing or too short is "not run", never a pass.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "app/findings.hpp"
 #include "solver/cell_roles.hpp"
 
@@ -88,6 +90,38 @@ TEST(Findings, TheGapFindingPassesWithinAQuarterMicronOfThePaper) {
   const Finding f = find(checkFindings("3.3", spacingRuns(4.8)), "§3.3 c");
   EXPECT_EQ(f.verdict, Finding::Verdict::Fail);
   EXPECT_NE(f.numbers.find("4.80 µm"), std::string::npos) << f.numbers;
+}
+
+// §3.3 h on runs to 0.8 ms whose DIs settle (rate after 0.6 ms 7 % of the early one): it passes
+// in a channel the cells do not cross; when the leading cell (centre moving at 80 µm/ms from 8 µm)
+// comes within 2 r_c of the inlet band at the seam of a 50 µm periodic capillary, at 0.45 ms, it
+// is not run, with that time, since the band stops the cell and what follows is not the paper's.
+TEST(Findings, TheSettlingFindingIsNotRunOnceACellReachesTheInletBand) {
+  std::vector<double> t;
+  for (int k = 0; k <= 8; ++k) t.push_back(0.1 * k);
+  auto runsWith = [&](bool moving) {
+    std::vector<StudyRun> runs;
+    for (double l2 : {3.0, 5.0, 7.0}) {
+      std::vector<double> lead, trail, v(t.size(), 80.0);
+      for (double x : t) {
+        lead.push_back(1.0 - 0.5 * std::exp(-x / 0.2) + 0.01 * (7 - l2));
+        trail.push_back(0.7 - 0.3 * std::exp(-x / 0.2) - 0.01 * (7 - l2));
+      }
+      StudyRun r = makeRun("l2_" + std::to_string(int(l2)), {3, 3 + l2}, {trail, lead}, {v, v}, {}, t);
+      r.spec->drive_mode = DriveMode::InletBand;
+      r.spec->length = 50e-6;
+      if (moving)
+        for (auto& c : r.diag->cells)
+          for (std::size_t i = 0; i < t.size(); ++i) c.centroid_x[i] += 80 * t[i];
+      runs.push_back(std::move(r));
+    }
+    return runs;
+  };
+  EXPECT_EQ(find(checkFindings("3.3", runsWith(false)), "§3.3 h").verdict, Finding::Verdict::Pass);
+  const Finding f = find(checkFindings("3.3", runsWith(true)), "§3.3 h");
+  EXPECT_EQ(f.verdict, Finding::Verdict::NotRun);
+  // 10 + 80 t + 5.6 >= 50 first at the row t = 0.5 ms (0.43 ms between rows).
+  EXPECT_NE(f.numbers.find("inlet band at the periodic seam at 0.50 ms"), std::string::npos) << f.numbers;
 }
 
 // §3.4 with the leading K_b varied: keyed by its ratio to the other cell's K_b, so that a sweep

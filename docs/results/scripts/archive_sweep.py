@@ -9,7 +9,9 @@ scene), and `rbcflow report ARCHIVE_DIR` reads it. It keeps sweep.json, each rep
 ensemble.h5, and for each complete run its diagnostics.h5 and scene.resolved.toml: about 0.2 MB
 a run instead of 30-60 MB. Frames and checkpoints stay out. A run is deterministic, so
 `rbcflow run RUN/scene.resolved.toml --out RUN --overwrite` rebuilds its frames bit for bit,
-should the report's snapshot strip need them. Runs already in the archive are kept.
+should the report's snapshot strip need them. Runs already in the archive are kept. Without
+checkpoints, a study that later runs longer starts its archived runs again (a sweep extends a
+run from its final checkpoint.h5).
 """
 import json
 import os
@@ -31,6 +33,8 @@ def main() -> int:
         # A shared variation's folder is a relative link to the first one's: the same link here.
         if run.is_symlink():
             link = dst / v["dir"]
+            if link.is_dir() and not link.is_symlink():
+                shutil.rmtree(link)  # a run of its own once, shared now
             if not link.is_symlink():
                 link.parent.mkdir(parents=True, exist_ok=True)
                 link.symlink_to(os.readlink(run), target_is_directory=True)
@@ -38,6 +42,10 @@ def main() -> int:
         if v.get("status") != "complete" or "same_as" in v:
             continue
         out = dst / v["dir"]
+        # A run shared through a link once, its own now (a study that runs longer): the link
+        # goes, so that the copy does not land in the other study's run.
+        if out.is_symlink():
+            out.unlink()
         out.mkdir(parents=True, exist_ok=True)
         for name in ("diagnostics.h5", "scene.resolved.toml"):
             shutil.copy2(run / name, out / name)
