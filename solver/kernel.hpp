@@ -84,8 +84,12 @@ inline void cubicSplineTerms(T q2, T e2, T& w, T& f, T& g) {
   // dW/dq = F with F = q (-2 + 1.5 q) inside, -t^2/2 outside; one shared division.
   const bool inner = q < T(1);
   const T F = inner ? q * (T(-2) + T(1.5) * q) : T(-0.5) * t * t;
+  // q + 1e-30 rather than max(q, 1e-12): the same q for every pair apart from coincident
+  // particles (q below 1e-22, where every term is masked or multiplies r = 0), and GCC then
+  // keeps one division, where the select of a max lets it split the division over the selects
+  // that follow (three divisions per vector, 2026-12-24).
   const T den = q2 + e2;
-  const T inv = T(1) / (std::max(q, T(1e-12)) * den);
+  const T inv = T(1) / ((q + T(1e-30)) * den);
   w = inner ? w_in : w_out;
   f = (q < T(2) / T(3) ? T(-2) / T(3) : F) * den * inv;
   g = F * q2 * inv;
