@@ -373,6 +373,38 @@ TEST(Sweep, StudyRunLongerExtendsItsRunsFromTheirEnds) {
   expectSameRun(dir / "out" / "b" / "base_b", dir / "straight" / "b" / "base_b");
 }
 
+// A study whose variation no longer shares the other study's scene (here another K_b) runs it in
+// a folder of its own: the link to the other study's run goes, and that run is neither cleared
+// nor replaced through it (a sweep before 2026-12-24 removed its diagnostics and checkpoint).
+TEST(Sweep, VariationThatNoLongerSharesARunGetsItsOwnFolder) {
+  const fs::path dir = scratch("unshare");
+  std::ofstream(dir / "a.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"base_a\"\n";
+  auto b = [&](const char* kb) {
+    std::ofstream(dir / "b.toml") << "scene = \"" << kScene << "\"\n[[variation]]\nname = \"base_b\"\n"
+                                  << "set = [\"cells[1].bending_stiffness=" << kb << "\"]\n";
+  };
+  const std::string tail = kCoarse + " --set time.end=1e-5 --out " + (dir / "out").string() + " 2>>" +
+                           (dir / "log").string();
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "a.toml").string() + tail), 0) << "see " << dir / "log";
+  b("5e-10");  // the shipped value: the same scene as a's
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "b.toml").string() + tail), 0) << "see " << dir / "log";
+  ASSERT_TRUE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+  const fs::path a_run = dir / "out" / "a" / "base_a";
+  const auto a_diag = datasets(a_run / "diagnostics.h5"), a_ckpt = datasets(a_run / "checkpoint.h5");
+  b("1e-9");
+  ASSERT_EQ(sh(kBin + " sweep " + (dir / "b.toml").string() + tail), 0) << "see " << dir / "log";
+  EXPECT_FALSE(fs::is_symlink(dir / "out" / "b" / "base_b"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "b" / "base_b" / "diagnostics.h5"));
+  EXPECT_TRUE(datasets(a_run / "diagnostics.h5") == a_diag) << "a's run changed";
+  EXPECT_TRUE(datasets(a_run / "checkpoint.h5") == a_ckpt) << "a's checkpoint changed";
+  const json sweep = readJson(dir / "out" / "sweep.json");
+  for (const json& v : sweep["variations"])
+    if (v["study"] == "b") {
+      EXPECT_FALSE(v.contains("same_as")) << v.dump();
+      EXPECT_EQ(v["status"], "complete");
+    }
+}
+
 // A sweep of one study and a later sweep of it with another into the same folder share its
 // runs (both write DIR/<study>/<variation>); a run in the one-study layout of earlier versions
 // (DIR/<variation>) is moved there, not started again.
