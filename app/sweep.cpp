@@ -185,10 +185,11 @@ std::optional<SweepPlan> planSweep(const SweepOptions& o, bool print) {
 // ---- run folders --------------------------------------------------------------------------
 
 namespace {
-// The scene (as stored), its identity and the status of the closed diagnostics file in dir, if
-// it has one.
+// The scene (parsed, if it parses), its identity and the status of the closed diagnostics file
+// in dir, if it has one.
 struct ClosedRun {
-  std::string scene, identity, status;
+  std::optional<SceneSpec> spec;
+  std::string identity, status;
 };
 std::optional<ClosedRun> closedRun(const fs::path& dir) {
   std::error_code ec;
@@ -196,8 +197,9 @@ std::optional<ClosedRun> closedRun(const fs::path& dir) {
   H5::Exception::dontPrint();
   try {
     H5::H5File f((dir / "diagnostics.h5").string(), H5F_ACC_RDONLY);
-    const std::string scene = rootText(f, "scene");
-    return ClosedRun{scene, sceneIdentity(scene), rootText(f, "status")};
+    std::optional<SceneSpec> spec = parseSceneString(rootText(f, "scene"), "stored scene").spec;
+    const std::string identity = spec ? sceneIdentity(*spec) : std::string("unparsable");
+    return ClosedRun{std::move(spec), identity, rootText(f, "status")};
   } catch (const H5::Exception&) {
     return std::nullopt;
   }
@@ -218,14 +220,12 @@ FolderState inspectRunFolder(const fs::path& dir, const SweepJob& job) {
   }
   // A complete run of this scene to an earlier end: the scene it ran, with the job's end time,
   // is the job's.
-  std::optional<SceneSpec> earlier;
-  if (run && run->status == "complete")
-    if (const ParseResult p = parseSceneString(run->scene, "stored scene");
-        p.spec && p.spec->end_time < job.end_time) {
-      SceneSpec longer = *p.spec;
-      longer.end_time = job.end_time;
-      if (sceneIdentity(longer) == job.resolved) earlier = p.spec;
-    }
+  const SceneSpec* earlier = nullptr;
+  if (run && run->status == "complete" && run->spec && run->spec->end_time < job.end_time) {
+    SceneSpec longer = *run->spec;
+    longer.end_time = job.end_time;
+    if (sceneIdentity(longer) == job.resolved) earlier = &*run->spec;
+  }
   // Otherwise a checkpoint of this scene is where it continues; of the earlier run, at its end,
   // where the longer run continues.
   if (fs::is_regular_file(dir / "checkpoint.h5", ec)) {
