@@ -146,20 +146,22 @@ std::vector<StudySection> readSweep(const fs::path& dir) {
       StudyRun r;
       r.variation = v.value("variation", "");
       r.status = v.value("status", "");
+      r.cause = v.value("cause", "");
+      r.t_stop = v.value("t", NAN);
       std::error_code ec;
       if (fs::is_regular_file(run_dir / "scene.resolved.toml", ec)) {
         const ParseResult p = parseSceneFile((run_dir / "scene.resolved.toml").string());
         r.spec = p.spec;
       }
-      if (r.status == "complete" || r.status == "failed" || r.status == "interrupted") {
+      // Only complete runs decide a finding (StudyRun::usable); a failed run's curves are
+      // drawn to where it stopped, and an interrupted one is only listed.
+      if (r.status == "complete" || r.status == "failed") {
         try {
           r.diag = render::readRunDiagnostics(run_dir);
         } catch (const std::exception& e) {
           sec.notes.push_back(e.what());
         }
       }
-      // Only complete runs decide a finding; the others are listed as what they are.
-      if (r.status != "complete") r.diag.reset();
       if (!members.count(r.variation)) order.push_back(r.variation);
       members[r.variation].push_back(sec.jobs.size());
       sec.jobs.push_back(std::move(r));
@@ -322,12 +324,12 @@ int reportCommand(const ReportOptions& o) {
                 "every such variation) gives it, else it is \"within spread\".</p>\n";
     }
 
-    // The figures: every complete run with cells, overlaid.
+    // The figures: every complete or failed run with cells, overlaid.
     std::vector<render::RunDiagnostics> plotted;
     for (const StudyRun& r : s.runs)
       if (r.diag && !r.diag->cells.empty()) {
         plotted.push_back(*r.diag);
-        if (plotted.back().lower.empty()) plotted.back().name = r.variation;
+        if (plotted.back().lower.empty()) plotted.back().name = r.variation + (r.status == "failed" ? " (failed)" : "");
       }
     if (!plotted.empty()) {
       try {

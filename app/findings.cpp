@@ -112,6 +112,12 @@ struct Check {
                   " runs complete; " + f.numbers;
     out.push_back(f);
   }
+  // Failed outright: a run the finding needs could not be carried through (`why`).
+  void fail(const std::string& why) {
+    f.verdict = Verdict::Fail;
+    f.numbers = why;
+    out.push_back(f);
+  }
   // Decided at the sink's time, or at `t` for a finding of its own time `paper` [ms]: runs that
   // stop before the paper's time show their numbers but decide nothing (a coarse run checks the
   // machinery, not the paper), and a trend with variations missing is not a trend.
@@ -773,14 +779,30 @@ void stenosis(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
 void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
   // Kaoui et al. 2011 via the paper's Fig. 2: steady inclination [deg] against s*.
   const std::map<double, double> reference = {{0.6, 18.4}, {0.7, 21.8}, {0.8, 25.7}, {0.9, 30.9}};
+  // A run's angle, or why it has none: a run the model could not carry to a steady state (it
+  // failed, with its cause) answers the validation's question, no; a run still missing does not.
   struct Angle {
     double s, u, angle, strain;
+    std::string failed;  // "stopped at a strain of ...: cause", for a failed run
   };
   std::vector<Angle> angles;
+  auto shearRate = [](const SceneSpec& s) {  // [1/s]
+    return (s.top.velocity.x() - s.bottom.velocity.x()) / s.height;
+  };
   for (const StudyRun& r : runs) {
+    if (r.status == "failed" && r.spec && r.spec->cells.size() == 1 && !std::isnan(r.t_stop)) {
+      const double strain = shearRate(*r.spec) * r.t_stop;
+      // The cause without its advice ("; try: ...").
+      const std::string cause = r.cause.substr(0, r.cause.find("; try"));
+      angles.push_back({r.spec->cells[0].area_ratio, r.spec->top.velocity.x(), NAN, strain,
+                        fmt("the run at %.3g m/s stopped at a strain of ", r.spec->top.velocity.x()) +
+                            fmt("%.1f", strain) + fmt(" (t = %.3g ms), before a steady angle: ", r.t_stop * 1e3) +
+                            (cause.empty() ? "failed" : cause)});
+      continue;
+    }
     if (!r.usable() || r.diag->cells.size() != 1) continue;
     const SceneSpec& s = *r.spec;
-    const double gamma = (s.top.velocity.x() - s.bottom.velocity.x()) / s.height;  // [1/s]
+    const double gamma = shearRate(s);
     // The mean inclination over strain 20 to the end (the steady part: docs/results/
     // shear_validation.md), or the second half of a shorter run.
     const auto& t = r.diag->t;
@@ -790,7 +812,7 @@ void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
     int n = 0;
     for (std::size_t k = 0; k < t.size(); ++k)
       if (gamma * t[k] * 1e-3 >= from - 1e-9) sum += r.diag->cells[0].inclination[k], ++n;
-    angles.push_back({s.cells[0].area_ratio, s.top.velocity.x(), n ? sum / n : NAN, last});
+    angles.push_back({s.cells[0].area_ratio, s.top.velocity.x(), n ? sum / n : NAN, last, ""});
   }
   Sink sink{out};
   for (const auto& [s, ref] : reference) {
@@ -798,22 +820,29 @@ void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
             "The steady inclination in shear flow is within 5 % of Kaoui et al. 2011 (" +
                 fmt("%.1f°", ref) + ")",
             "the mean inclination over strain 20 to the end within 5 % of the reference (the "
-            "paper's own criterion)");
+            "paper's own criterion); a run that fails before it fails the finding");
+    // The study's own wall speed: the slowest run of this s*.
     const Angle* a = nullptr;
     for (const Angle& x : angles)
       if (std::abs(x.s - s) < 1e-6 && (!a || x.u < a->u)) a = &x;
     if (!a) c.notRun(fmt("needs the s* = %.1f run", s));
+    else if (!a->failed.empty()) c.fail(a->failed);
     else if (a->strain < 30) c.notRun(fmt("the run ends at a strain of %.1f; this needs 30 or more", a->strain));
     else c.decide(std::abs(a->angle - ref) <= 0.05 * ref, fmt("%.2f°", a->angle) + fmt(" (%+.1f %%)", 100 * (a->angle - ref) / ref));
   }
   {
     Check c(sink, "validation speed", "The angle does not depend on the wall speed at this Reynolds "
             "number", "s* = 0.6 at two wall speeds: the angles within 1 % of each other (the "
-            "issue's criterion for a converged validation)");
+            "issue's criterion for a converged validation); a run that fails before it fails the "
+            "finding");
     std::vector<const Angle*> s06;
     for (const Angle& x : angles)
       if (std::abs(x.s - 0.6) < 1e-6) s06.push_back(&x);
+    std::string failed;
+    for (const Angle* a : s06)
+      if (!a->failed.empty()) failed += (failed.empty() ? "" : "; ") + a->failed;
     if (s06.size() < 2) c.notRun("needs s* = 0.6 at two wall speeds");
+    else if (!failed.empty()) c.fail(failed);
     else if (s06[0]->strain < 30 || s06[1]->strain < 30) c.notRun("the runs end before a strain of 30");
     else {
       const double d = (s06[1]->angle - s06[0]->angle) / s06[0]->angle;

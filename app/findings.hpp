@@ -3,6 +3,7 @@
 // run by its scene (number of cells, initial gap, K_b, r_c, area ratio), never by its name.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,9 +17,11 @@ namespace rbcflow::app {
 struct StudyRun {
   std::string variation;
   std::string status;                          // complete, failed, ... (sweep.json)
+  std::string cause;                           // why a failed run stopped (sweep.json)
+  double t_stop = NAN;                         // where its record stops, simulated [s]
   std::optional<SceneSpec> spec;               // its scene.resolved.toml
   std::optional<render::RunDiagnostics> diag;  // its diagnostics.h5 (t in ms)
-  bool usable() const { return spec && diag && !diag->t.empty(); }
+  bool usable() const { return status == "complete" && spec && diag && !diag->t.empty(); }
 };
 
 struct Finding {
@@ -34,7 +37,9 @@ std::string formatf(const char* format, double v);  // one number, printf-style
 
 // Every finding of `section` (a study's `findings` key: validation, 3.2, 3.3, 3.4-leading,
 // 3.4-trailing, 3.5-leading, 3.5-trailing, 3.6), checked on `runs`. A finding whose runs are
-// missing, incomplete or too short is "not run", with the reason in `numbers`.
+// missing, incomplete or too short is "not run", with the reason in `numbers`; in the shear
+// validation, whose question is whether the model reaches a steady angle at all, a run that
+// failed fails its finding, with the strain it reached and its cause.
 std::vector<Finding> checkFindings(const std::string& section, const std::vector<StudyRun>& runs);
 
 // The same with replicas: `mean` holds each variation's ensemble mean (or its one run), and

@@ -152,9 +152,10 @@ TEST(Findings, StiffnessRunsAreKeyedByTheirRatioAndNeedBothSides) {
 // run", though the numbers at the runs' end are shown.
 TEST(Findings, RunsShorterThanThePapersTimeDecideNothing) {
   const auto f = checkFindings("3.3", spacingRuns(4.5, 0.3));
-  for (const Finding& x : f)
-    if (x.id != "§3.3 g")  // the paper's Fig. 13 is at 0.3 ms, which these runs reach
-      EXPECT_EQ(x.verdict, Finding::Verdict::NotRun) << x.id << ": " << x.numbers;
+  for (const Finding& x : f) {
+    if (x.id == "§3.3 g") continue;  // the paper's Fig. 13 is at 0.3 ms, which these runs reach
+    EXPECT_EQ(x.verdict, Finding::Verdict::NotRun) << x.id << ": " << x.numbers;
+  }
   EXPECT_NE(find(f, "§3.3 g").verdict, Finding::Verdict::NotRun);
   const Finding& a = find(f, "§3.3 a");
   EXPECT_NE(a.numbers.find("the runs' end"), std::string::npos) << a.numbers;
@@ -190,13 +191,18 @@ TEST(Findings, TheTwoCellOrderingMustHoldAtEveryRow) {
   EXPECT_EQ(find(checkFindings("3.2", runs(0.8)), "§3.2 a").verdict, Finding::Verdict::NotRun);
 }
 
-// A run that is not complete (no diagnostics handed over) decides nothing.
+// A run that is not complete decides nothing, with or without its diagnostics.
 TEST(Findings, IncompleteRunsDecideNothing) {
   auto runs = spacingRuns(4.5);
   for (StudyRun& r : runs) r.diag.reset();
   for (const Finding& f : checkFindings("3.3", runs))
     EXPECT_EQ(f.verdict, Finding::Verdict::NotRun) << f.id << ": " << f.numbers;
   EXPECT_TRUE(checkFindings("", runs).empty());
+  // Nor does a failed one, whose diagnostics up to its stop the report still draws.
+  auto failed = spacingRuns(4.5);
+  for (StudyRun& r : failed) r.status = "failed";
+  for (const Finding& f : checkFindings("3.3", failed))
+    EXPECT_EQ(f.verdict, Finding::Verdict::NotRun) << f.id << ": " << f.numbers;
 }
 
 // With replicas, §3.3 c (gap 4.5 ± 0.25 µm at 0.4 ms) on the mean of two replicas at 4.6 µm
@@ -218,4 +224,50 @@ TEST(Findings, WithReplicasAVerdictStandsOnlyWhenEveryReplicaSetGivesIt) {
   EXPECT_EQ(find(checkFindingsWithReplicas("3.3", spacingRuns(4.6), {}), "§3.3 c").numbers,
             find(checkFindings("3.3", spacingRuns(4.6)), "§3.3 c").numbers);
   EXPECT_STREQ(verdictName(Finding::Verdict::WithinSpread), "within spread");
+}
+
+// The shear validation on one-cell runs in a 14 µm box with walls at ±u: an angle over strain
+// 20-40 within 5 % of Kaoui et al. passes; a run that failed on the way fails its finding with
+// the strain it reached and its cause (not its advice), and fails the two-speed finding too; an
+// s* with no run at all is not run.
+TEST(Findings, AFailedShearRunFailsItsValidationFinding) {
+  auto shearRun = [](double s_star, double u, std::string status, double angle) {
+    StudyRun r;
+    r.variation = "s" + std::to_string(s_star);
+    r.status = std::move(status);
+    SceneSpec s;
+    s.height = 14e-6;
+    s.top.velocity = Vec2(u, 0);
+    s.bottom.velocity = Vec2(-u, 0);
+    s.cells.resize(1);
+    s.cells[0].area_ratio = s_star;
+    r.spec = s;
+    const double gamma = 2 * u / s.height;  // [1/s]
+    render::RunDiagnostics d;
+    render::RunDiagnostics::Cell c;
+    for (int k = 0; k <= 40; ++k) {  // a row every strain 1, to a strain of 40
+      d.t.push_back(k / gamma * 1e3);  // [ms]
+      c.inclination.push_back(angle);
+    }
+    d.cells.push_back(c);
+    if (r.status == "complete") r.diag = d;
+    return r;
+  };
+  std::vector<StudyRun> runs = {shearRun(0.6, 0.05, "failed", 0), shearRun(0.6, 0.075, "complete", 18.5),
+                                shearRun(0.8, 0.05, "complete", 25.7 * 1.049),
+                                shearRun(0.9, 0.05, "complete", 30.9 * 0.94)};
+  runs[0].t_stop = 3.3e-3;  // strain 7142.9 / s x 3.3 ms = 23.6
+  runs[0].cause = "diverged: density deviation: cytoplasm particle 4751; try: a stiffer fluid";
+  const auto f = checkFindings("validation", runs);
+  // s* = 0.6 is decided by the study's own (slower) run, which failed, not by the faster one.
+  const Finding& a = find(f, "validation s* = 0.6");
+  EXPECT_EQ(a.verdict, Finding::Verdict::Fail);
+  EXPECT_NE(a.numbers.find("strain of 23.6"), std::string::npos) << a.numbers;
+  EXPECT_NE(a.numbers.find("cytoplasm particle 4751"), std::string::npos) << a.numbers;
+  EXPECT_EQ(a.numbers.find("try"), std::string::npos) << a.numbers;
+  EXPECT_EQ(find(f, "validation speed").verdict, Finding::Verdict::Fail);
+  EXPECT_EQ(find(f, "validation s* = 0.7").verdict, Finding::Verdict::NotRun);
+  // 4.9 % above passes, 6 % below fails (the paper's 5 %).
+  EXPECT_EQ(find(f, "validation s* = 0.8").verdict, Finding::Verdict::Pass);
+  EXPECT_EQ(find(f, "validation s* = 0.9").verdict, Finding::Verdict::Fail);
 }

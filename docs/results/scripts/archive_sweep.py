@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
-"""Copy the complete runs of a sweep folder into a small folder that can be committed.
+"""Copy the complete and failed runs of a sweep folder into a small folder that can be committed.
 
     archive_sweep.py SWEEP_DIR ARCHIVE_DIR
 
 The archive is itself a sweep folder. Copied back under a new sweep's --out, it makes
 `rbcflow sweep` skip every variation it holds (their diagnostics.h5 say "complete" for the same
 scene), and `rbcflow report ARCHIVE_DIR` reads it. It keeps sweep.json, each replica set's
-ensemble.h5, and for each complete run its diagnostics.h5 and scene.resolved.toml: about 0.2 MB
-a run instead of 30-60 MB. Frames and checkpoints stay out. A run is deterministic, so
+ensemble.h5, and for each complete or failed run its diagnostics.h5 and scene.resolved.toml:
+about 0.2 MB a run instead of 30-60 MB (a failed run's last_good.h5 stays out too; the report
+reads its scene and cause). Frames and checkpoints stay out. A run is deterministic, so
 `rbcflow run RUN/scene.resolved.toml --out RUN --overwrite` rebuilds its frames bit for bit,
 should the report's snapshot strip need them. Runs already in the archive are kept. Without
 checkpoints, a study that later runs longer starts its archived runs again (a sweep extends a
@@ -39,7 +40,7 @@ def main() -> int:
                 link.parent.mkdir(parents=True, exist_ok=True)
                 link.symlink_to(os.readlink(run), target_is_directory=True)
             continue
-        if v.get("status") != "complete" or "same_as" in v:
+        if v.get("status") not in ("complete", "failed") or "same_as" in v:
             continue
         out = dst / v["dir"]
         # A run shared through a link once, its own now (a study that runs longer): the link
@@ -55,7 +56,7 @@ def main() -> int:
         copied += 1
     # The sweep's record, with the runs' statuses as they were when archived.
     shutil.copy2(src / "sweep.json", dst / "sweep.json")
-    print(f"{dst}: {copied} complete runs of {len(sweep['variations'])} variations",
+    print(f"{dst}: {copied} complete or failed runs of {len(sweep['variations'])} variations",
           file=sys.stderr)
     return 0
 
