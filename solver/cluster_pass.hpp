@@ -9,17 +9,43 @@
 
 #include "solver/cluster_pairs.hpp"
 
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace rbcflow {
 
-// One field of cluster c in both lane layouts (see clusterPass): row[kLanes c + kM b + a] = v[b]
-// (the i side) and tile[kLanes c + kM b + a] = v[a] (the j side), from its kM slot values v.
-inline void putLanes(float* __restrict row, float* __restrict tile, std::size_t c, const float* v) {
-  constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
-  for (std::size_t b = 0; b < M; ++b)
-    for (std::size_t a = 0; a < M; ++a) {
-      row[L * c + M * b + a] = v[b];
-      tile[L * c + M * b + a] = v[a];
-    }
+// The i side's lanes of a cluster pair, lane kM b + a = slot b: each of the cluster's kM
+// values v kM times (one permute).
+inline void rowLanes(const float* __restrict v, float* __restrict out) {
+  static_assert(ClusterPairs::kM == 4 && ClusterPairs::kLanes == 16, "a permute of four to sixteen");
+#if defined(__AVX512F__)
+  const __m512i idx = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
+  _mm512_store_ps(out, _mm512_permutexvar_ps(idx, _mm512_castps128_ps512(_mm_loadu_ps(v))));
+#elif defined(__AVX2__)
+  const __m256 t = _mm256_castps128_ps256(_mm_loadu_ps(v));
+  _mm256_store_ps(out, _mm256_permutevar8x32_ps(t, _mm256_set_epi32(1, 1, 1, 1, 0, 0, 0, 0)));
+  _mm256_store_ps(out + 8, _mm256_permutevar8x32_ps(t, _mm256_set_epi32(3, 3, 3, 3, 2, 2, 2, 2)));
+#else
+  for (int l = 0; l < 16; ++l) out[l] = v[l / 4];
+#endif
+}
+
+// The j side's lanes of a cluster pair, lane kM b + a = slot a: the cluster's kM values kM
+// times over, one 128-bit broadcast. GCC turns the same plain loop (out[l] = v[l % kM]) into a
+// gather, and a vector-extension shuffle into a 16-byte store read back as 64 (a failed store
+// forward), hence the intrinsics.
+inline void tileLanes(const float* __restrict v, float* __restrict out) {
+  static_assert(ClusterPairs::kM == 4 && ClusterPairs::kLanes == 16, "a broadcast of four to sixteen");
+#if defined(__AVX512F__)
+  _mm512_store_ps(out, _mm512_broadcast_f32x4(_mm_loadu_ps(v)));
+#elif defined(__AVX2__)
+  const __m256 t = _mm256_broadcast_ps(reinterpret_cast<const __m128*>(v));
+  _mm256_store_ps(out, t);
+  _mm256_store_ps(out + 8, t);
+#else
+  for (int l = 0; l < 16; ++l) out[l] = v[l % 4];
+#endif
 }
 
 // j's shares of one cluster pair: for each j slot a, out[a] += the sum over the i-cluster's

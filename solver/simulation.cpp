@@ -169,7 +169,7 @@ std::size_t Simulation::memoryBytes() const {
          bytes(p.kind) + bytes(p.mass) + bytes(p.rho0) + bytes(p.mu) + bytes(p.eos_b) +
          bytes(p.wall_side) + bytes(p.wall_depth) + bytes(pair_f_) + bytes(pair_g_) + bytes(src_) +
          bytes(sum_w_) + bytes(v_ref_) + bytes(acc_[0]) + bytes(acc_[1]) + bytes(acc_[2]) +
-         bytes(acc_[3]) + row_.bytes() + tile_.bytes() + cl_.memoryBytes() +
+         bytes(acc_[3]) + slot_.bytes() + cl_.memoryBytes() +
          bytes(grad_c_) + bytes(ring_a_) + bytes(slow_a_) + bytes(v_eval_) + bytes(g.x) +
          bytes(g.v) + bytes(g.a) + bytes(g.v_eval) + bytes(g.rho) + bytes(g.p) + bytes(g.kappa) +
          bytes(g.x_at_build) + nl_.memoryBytes();

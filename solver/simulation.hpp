@@ -198,22 +198,21 @@ class Simulation {
   double repulsion_d_ = 0, repulsion_r0_ = 0;     // paper Eq. 8: D [m^2/s^2], r0 [m]
   std::array<Vec2, 4> wall_velocity_{};  // by side: left, right, bottom, top [m/s]
   // The fluid-fluid pairs as cluster pairs (solver/cluster_pairs.hpp), and what their passes
-  // read and write. Per cluster, each step, its slots' fields in single precision laid out per
-  // lane of a cluster pair (lane l = kM b + a pairs i slot b with j slot a): row_ holds each
-  // slot's value kM times (the i side), tile_ the cluster's kM values kM times over (the j side),
-  // kLanes values per cluster, so that both sides load as whole vectors. The fields: position
-  // relative to the cluster's reference in units of h, and the force pass's (forceStage). Per
-  // cluster pair, the kernel factors f, g of its kLanes particle pairs (density stage, kept for
-  // forces).
+  // read and write. Per slot, each step, its particle's fields in single precision (slot s =
+  // kM c + b of cluster c), which a cluster pair expands to its lanes (lane l = kM b + a pairs
+  // i slot b with j slot a): the i side by a permute (rowLanes), the j side by a broadcast
+  // (tileLanes). The fields: position relative to the cluster's reference in units of h, and
+  // the force pass's (forceStage). Per cluster pair, the kernel factors f, g of its kLanes
+  // particle pairs (density stage, kept for forces).
   ClusterPairs cl_;
-  struct LaneFields {
+  struct SlotFields {
     std::vector<float> x, y;  // position / h relative to the cluster's reference (padding: far)
     std::vector<float> vx, vy;       // v* relative to the cluster's first particle's [m/s]
     std::vector<float> m, ph, vol, mu, kappa;  // mass, p/rho^2, m/rho, mu, kappa (scaled, forceStage)
     void resize(std::size_t n);
     std::size_t bytes() const;
   };
-  LaneFields row_, tile_;
+  SlotFields slot_;
   std::vector<Vec2> v_ref_;               // per cluster: its velocity reference [m/s]
   std::vector<float> pair_f_, pair_g_;    // per cluster pair and lane: kernel factors f, g
   std::vector<double> acc_[4];            // chunk buffers of the pair passes (ClusterPairs)

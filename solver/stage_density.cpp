@@ -12,11 +12,11 @@
 
 namespace rbcflow {
 
-void Simulation::LaneFields::resize(std::size_t n) {
+void Simulation::SlotFields::resize(std::size_t n) {
   for (std::vector<float>* f : {&x, &y, &vx, &vy, &m, &ph, &vol, &mu, &kappa}) f->resize(n);
 }
 
-std::size_t Simulation::LaneFields::bytes() const {
+std::size_t Simulation::SlotFields::bytes() const {
   std::size_t b = 0;
   for (const std::vector<float>* f : {&x, &y, &vx, &vy, &m, &ph, &vol, &mu, &kappa})
     b += f->capacity() * sizeof(float);
@@ -26,27 +26,25 @@ std::size_t Simulation::LaneFields::bytes() const {
 // The slots' positions relative to their cluster's reference, in units of h: the pair passes
 // then take r_ij in single precision with the error of a distance of a few h, not of the box.
 void Simulation::fillSlots() {
-  constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
+  constexpr std::size_t M = ClusterPairs::kM;
   const std::size_t nc = cl_.clusters();
   const std::uint32_t* P = cl_.particle().data();
   const MinImage mi(box_);
   const double ih = kernel_.inv_h;
-  row_.resize(nc * L);
-  tile_.resize(nc * L);
+  slot_.resize(nc * M);
+  float* __restrict X = slot_.x.data();
+  float* __restrict Y = slot_.y.data();
   // Padding sits far outside every support, where every kernel term is exactly zero; only the
   // own pair's padding lanes meet (each other) and feed only padding slots.
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < nc; ++c) {
     const Vec2& r = cl_.ref()[c];
-    float x[M], y[M];
     for (std::size_t k = 0; k < M; ++k) {
       const std::uint32_t i = P[M * c + k];
       const bool real = i != ClusterPairs::kEmpty;
-      x[k] = real ? narrow(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
-      y[k] = real ? narrow(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
+      X[M * c + k] = real ? narrow(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
+      Y[M * c + k] = real ? narrow(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
     }
-    putLanes(row_.x.data(), tile_.x.data(), c, x);
-    putLanes(row_.y.data(), tile_.y.data(), c, y);
   }
 }
 
@@ -112,17 +110,22 @@ void Simulation::densityStage() {
   // f r_ij / h, for both particles (the shifting gradient is odd in r_ij: j takes -f r_ij / h).
   const MinImage mi(box_);
   fillSlots();
-  const float *XR = row_.x.data(), *YR = row_.y.data();
-  const float *XT = tile_.x.data(), *YT = tile_.y.data();
+  const float *XS = slot_.x.data(), *YS = slot_.y.data();
   const float *OX = cl_.pairOffsetX().data(), *OY = cl_.pairOffsetY().data();
   // A cluster's own pairs count each pair once: lane (b, a) only for a > b.
   alignas(64) float upper[L], ones[L];
   for (std::size_t l = 0; l < L; ++l) upper[l] = l % M > l / M ? 1.0f : 0.0f, ones[l] = 1.0f;
   struct ISide {
     std::size_t own;  // index of the cluster's own pair
-    const float *x, *y;
+    alignas(64) float x[L], y[L];
   };
-  auto prepare = [&](std::size_t ci) { return ISide{cl_.ownPair(ci), XR + L * ci, YR + L * ci}; };
+  auto prepare = [&](std::size_t ci) {
+    ISide I;
+    I.own = cl_.ownPair(ci);
+    rowLanes(XS + M * ci, I.x);
+    rowLanes(YS + M * ci, I.y);
+    return I;
+  };
   // The shifting sums are compiled in only for a scene that shifts (kShift), so that straight
   // channels pay nothing for them.
   auto pass = [&](auto shift_tag) {
@@ -131,7 +134,9 @@ void Simulation::densityStage() {
         cl_, acc_, prepare,
         [&](const ISide& I, std::size_t k, std::uint32_t cj, double (*ai)[L], float (*aj)[L]) {
           const float ox = OX[k], oy = OY[k];
-          const float *xj = XT + L * cj, *yj = YT + L * cj;
+          alignas(64) float xj[L], yj[L];
+          tileLanes(XS + M * cj, xj);
+          tileLanes(YS + M * cj, yj);
           const float* mask = k == I.own ? upper : ones;
           float* pf = PF + L * k;
           float* pg = PG + L * k;

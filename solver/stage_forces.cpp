@@ -111,27 +111,23 @@ void Simulation::forceStage() {
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < nc; ++c) {
     v_ref_[c] = v_eval_[P[M * c]];
-    float vx[M] = {}, vy[M] = {}, m[M] = {}, ph[M] = {}, vol[M] = {}, mu[M] = {}, kappa[M] = {};
     for (std::size_t k = 0; k < M; ++k) {
-      const std::uint32_t i = P[M * c + k];
-      if (i == ClusterPairs::kEmpty) continue;  // padding: all zero
+      const std::size_t s = M * c + k;
+      const std::uint32_t i = P[s];
+      if (i == ClusterPairs::kEmpty) {  // padding: all zero
+        slot_.vx[s] = slot_.vy[s] = slot_.m[s] = slot_.ph[s] = slot_.vol[s] = slot_.mu[s] = slot_.kappa[s] = 0;
+        continue;
+      }
       const Vec2 dv = v_eval_[i] - v_ref_[c];
       const double irho = 1.0 / p_.rho[i], rr = rho_ref * irho;
-      vx[k] = narrow(dv.x());
-      vy[k] = narrow(dv.y());
-      m[k] = narrow(p_.mass[i] * inv_m_ref);
-      ph[k] = narrow(p_.p[i] * inv_p_ref * rr * rr);
-      vol[k] = narrow(p_.mass[i] * irho * inv_v_ref);
-      mu[k] = narrow(p_.mu[i] * inv_mu_ref);
-      kappa[k] = narrow(p_.kappa[i]);
+      slot_.vx[s] = narrow(dv.x());
+      slot_.vy[s] = narrow(dv.y());
+      slot_.m[s] = narrow(p_.mass[i] * inv_m_ref);
+      slot_.ph[s] = narrow(p_.p[i] * inv_p_ref * rr * rr);
+      slot_.vol[s] = narrow(p_.mass[i] * irho * inv_v_ref);
+      slot_.mu[s] = narrow(p_.mu[i] * inv_mu_ref);
+      slot_.kappa[s] = narrow(p_.kappa[i]);
     }
-    putLanes(row_.vx.data(), tile_.vx.data(), c, vx);
-    putLanes(row_.vy.data(), tile_.vy.data(), c, vy);
-    putLanes(row_.m.data(), tile_.m.data(), c, m);
-    putLanes(row_.ph.data(), tile_.ph.data(), c, ph);
-    putLanes(row_.vol.data(), tile_.vol.data(), c, vol);
-    putLanes(row_.mu.data(), tile_.mu.data(), c, mu);
-    putLanes(row_.kappa.data(), tile_.kappa.data(), c, kappa);
   }
 
   const std::uint32_t* nbr = nl_.nbr().data();
@@ -147,13 +143,22 @@ void Simulation::forceStage() {
   // The i-cluster's fields per lane (lane l = M b + a takes i slot b).
   struct ISide {
     std::size_t ci;
-    const float *x, *y, *vx, *vy, *m, *ph, *vol, *mu, *kappa;
+    alignas(64) float x[L], y[L], vx[L], vy[L], m[L], ph[L], vol[L], mu[L], kappa[L];
   };
   auto prepare = [&](std::size_t ci) {
-    const std::size_t o = L * ci;
-    return ISide{ci,           row_.x.data() + o,   row_.y.data() + o,  row_.vx.data() + o,
-                 row_.vy.data() + o, row_.m.data() + o, row_.ph.data() + o, row_.vol.data() + o,
-                 row_.mu.data() + o, row_.kappa.data() + o};
+    ISide I;
+    I.ci = ci;
+    const std::size_t o = M * ci;
+    rowLanes(slot_.x.data() + o, I.x);
+    rowLanes(slot_.y.data() + o, I.y);
+    rowLanes(slot_.vx.data() + o, I.vx);
+    rowLanes(slot_.vy.data() + o, I.vy);
+    rowLanes(slot_.m.data() + o, I.m);
+    rowLanes(slot_.ph.data() + o, I.ph);
+    rowLanes(slot_.vol.data() + o, I.vol);
+    rowLanes(slot_.mu.data() + o, I.mu);
+    rowLanes(slot_.kappa.data() + o, I.kappa);
+    return I;
   };
   // Fluid pairs over cluster pairs, each once, with the density stage's kernel factors (zero on
   // padding and the own pair's lower triangle): i takes the pair's force, j its opposite. The
@@ -166,11 +171,17 @@ void Simulation::forceStage() {
           const float ox = OX[k], oy = OY[k];
           const Vec2 dref = v_ref_[cj] - v_ref_[I.ci];
           const float dvx0 = narrow(dref.x()), dvy0 = narrow(dref.y());
-          const float *xj = tile_.x.data() + L * cj, *yj = tile_.y.data() + L * cj;
-          const float *vxj = tile_.vx.data() + L * cj, *vyj = tile_.vy.data() + L * cj;
-          const float *mj = tile_.m.data() + L * cj, *phj = tile_.ph.data() + L * cj;
-          const float *volj = tile_.vol.data() + L * cj, *muj = tile_.mu.data() + L * cj;
-          const float* kj = tile_.kappa.data() + L * cj;
+          alignas(64) float xj[L], yj[L], vxj[L], vyj[L], mj[L], phj[L], volj[L], muj[L], kj[L];
+          const std::size_t js = M * cj;
+          tileLanes(slot_.x.data() + js, xj);
+          tileLanes(slot_.y.data() + js, yj);
+          tileLanes(slot_.vx.data() + js, vxj);
+          tileLanes(slot_.vy.data() + js, vyj);
+          tileLanes(slot_.m.data() + js, mj);
+          tileLanes(slot_.ph.data() + js, phj);
+          tileLanes(slot_.vol.data() + js, volj);
+          tileLanes(slot_.mu.data() + js, muj);
+          tileLanes(slot_.kappa.data() + js, kj);
           const float *pf = PF + L * k, *pg = PG + L * k;
 #pragma omp simd
           for (std::size_t l = 0; l < L; ++l) {
