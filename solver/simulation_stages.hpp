@@ -3,12 +3,16 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 
 #include "solver/simulation.hpp"
 
 namespace rbcflow {
 
 enum Side : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
+
+// Wall neighbours of a particle whose kernel terms the pair stages evaluate as one vector loop.
+constexpr std::size_t kWallBlock = 16;
 enum StageId : int {
   kKickDrift, kNeighbors, kDensity, kWallPressure, kForces, kMembrane, kRepulsion, kKick, kHealth
 };

@@ -185,16 +185,27 @@ void Simulation::densityStage() {
       gcy = d_.h * slotTotal(cl_, acc_[3], s);
     }
     const double xi = X[2 * i], yi = X[2 * i + 1];
-    for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-      const std::uint32_t j = nbr[k];
-      const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
-      const double r2 = dx * dx + dy * dy;
-      float w, f, g;
-      cubicSplineTerms(narrow(r2 * ih2), e2, w, f, g);
-      sum_w += w;
-      sum_gq += g * (r2 * ih2);
-      gcx += f * dx;
-      gcy += f * dy;
+    // The wall neighbours: their kernel terms a block at a time as one vector loop (the roots
+    // and divisions pipelined), then summed in list order.
+    for (std::size_t k0 = nl_.wallBegin(i); k0 < nl_.end(i); k0 += kWallBlock) {
+      const std::size_t nb = std::min(kWallBlock, nl_.end(i) - k0);
+      alignas(64) double bdx[kWallBlock], bdy[kWallBlock], bq2[kWallBlock];
+      alignas(64) float bw[kWallBlock], bf[kWallBlock], bg[kWallBlock];
+#pragma omp simd
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::uint32_t j = nbr[k0 + b];
+        const double dx = mi.x(xi - X[2 * j]), dy = mi.y(yi - X[2 * j + 1]);
+        bdx[b] = dx;
+        bdy[b] = dy;
+        bq2[b] = (dx * dx + dy * dy) * ih2;
+        cubicSplineTerms(narrow(bq2[b]), e2, bw[b], bf[b], bg[b]);
+      }
+      for (std::size_t b = 0; b < nb; ++b) {
+        sum_w += bw[b];
+        sum_gq += bg[b] * bq2[b];
+        gcx += bf[b] * bdx[b];
+        gcy += bf[b] * bdy[b];
+      }
     }
     const double u = mi.x(xi - spec_.stenosis_center);
     const double w = shifting ? shiftWeight(p_.x[i], u) : 0.0;

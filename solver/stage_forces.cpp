@@ -224,33 +224,47 @@ void Simulation::forceStage() {
     const PairSource si = nl_.wallBegin(i) < nl_.end(i) ? source(i) : PairSource{};
     int side_i = -1;
     double inv_di = 0;
-    for (std::size_t k = nl_.wallBegin(i); k < nl_.end(i); ++k) {
-      const std::uint32_t j = nbr[k];
-      const PairSource& sj = S[j - nf];
-      const double dx = mi.x(si.x - sj.x), dy = mi.y(si.y - sj.y);
-      const double r2 = dx * dx + dy * dy;
-      if (r2 >= s2) continue;
-      double w, f, g;
-      cubicSplineTerms(r2 * ih2, e2, w, f, g);
-      const std::size_t wi = j - nf;
-      const int side = p_.wall_side[wi];
-      if (side != side_i) {
-        side_i = side;
-        inv_di = 1.0 / wallDistance(i, side);
+    // The kernel terms a block of wall neighbours at a time as one vector loop (as in the
+    // density stage), then the pair law in list order.
+    for (std::size_t k0 = nl_.wallBegin(i); k0 < nl_.end(i); k0 += kWallBlock) {
+      const std::size_t nb = std::min(kWallBlock, nl_.end(i) - k0);
+      alignas(64) double bdx[kWallBlock], bdy[kWallBlock], br2[kWallBlock];
+      alignas(64) double bf[kWallBlock], bg[kWallBlock];
+#pragma omp simd
+      for (std::size_t b = 0; b < nb; ++b) {
+        const PairSource& sj = S[nbr[k0 + b] - nf];
+        const double dx = mi.x(si.x - sj.x), dy = mi.y(si.y - sj.y);
+        bdx[b] = dx;
+        bdy[b] = dy;
+        br2[b] = dx * dx + dy * dy;
+        double w;
+        cubicSplineTerms(br2[b] * ih2, e2, w, bf[b], bg[b]);
       }
-      const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
-      const Vec2& vw = wall_velocity_[side];
-      const double cp = pressureShare(sj.mass, si.pr, sj.pr, f);
-      apx -= cp * dx;
-      apy -= cp * dy;
-      // v_i - v_j = (1 + ratio) (v_i - v_w).
-      const double cv = viscousShare(sj.vol, si.mu, si.mu, si.kappa, si.kappa, g) * (1.0 + ratio);
-      avx += cv * (si.vx - vw.x());
-      avy += cv * (si.vy - vw.y());
-      if (transport) {
-        const double cb = (si.vol * si.vol + sj.vol * sj.vol) * f;
-        bgx += cb * dx;
-        bgy += cb * dy;
+      for (std::size_t b = 0; b < nb; ++b) {
+        const double dx = bdx[b], dy = bdy[b], f = bf[b], g = bg[b];
+        if (br2[b] >= s2) continue;
+        const std::uint32_t j = nbr[k0 + b];
+        const PairSource& sj = S[j - nf];
+        const std::size_t wi = j - nf;
+        const int side = p_.wall_side[wi];
+        if (side != side_i) {
+          side_i = side;
+          inv_di = 1.0 / wallDistance(i, side);
+        }
+        const double ratio = std::min(p_.wall_depth[wi] * inv_di, 3.0);
+        const Vec2& vw = wall_velocity_[side];
+        const double cp = pressureShare(sj.mass, si.pr, sj.pr, f);
+        apx -= cp * dx;
+        apy -= cp * dy;
+        // v_i - v_j = (1 + ratio) (v_i - v_w).
+        const double cv = viscousShare(sj.vol, si.mu, si.mu, si.kappa, si.kappa, g) * (1.0 + ratio);
+        avx += cv * (si.vx - vw.x());
+        avy += cv * (si.vy - vw.y());
+        if (transport) {
+          const double cb = (si.vol * si.vol + sj.vol * sj.vol) * f;
+          bgx += cb * dx;
+          bgy += cb * dy;
+        }
       }
     }
     const Vec2 pairs(slotTotal(cl_, acc_[0], s), slotTotal(cl_, acc_[1], s));
