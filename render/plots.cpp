@@ -71,6 +71,8 @@ const Quantity kQuantities[] = {
      &RunDiagnostics::Cell::next_distance, true},
     {"dp.png", "Pressure difference across each cell", "\xCE\x94P upstream - downstream (Pa)",
      &RunDiagnostics::Cell::dp, false},
+    {"inclination.png", "Inclination of each cell's long axis (shear flow)", "angle to +x (deg)",
+     &RunDiagnostics::Cell::inclination, false},
 };
 
 // Line styles by run, so that overlaid runs stay apart where their cells share a colour.

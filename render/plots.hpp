@@ -35,7 +35,8 @@ struct RunDiagnostics {
 // file is missing or unreadable, a series is missing or has an unexpected unit.
 RunDiagnostics readRunDiagnostics(const std::filesystem::path& run);
 
-// The plot files, in the order written: di.png, velocity.png, distance.png, dp.png.
+// The plot files, in the order written: di.png, velocity.png, distance.png, dp.png,
+// inclination.png.
 const std::vector<std::string>& plotFileNames();
 
 // Write OUT_DIR/plots/{di,velocity,distance,dp}.png from the runs' diagnostics (each via a
