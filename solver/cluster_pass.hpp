@@ -21,9 +21,10 @@ inline void rowLanes(const float* __restrict v, float* __restrict out) {
   static_assert(ClusterPairs::kM == 4 && ClusterPairs::kLanes == 16, "a permute of four to sixteen");
 #if defined(__AVX512F__)
   const __m512i idx = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
-  _mm512_store_ps(out, _mm512_permutexvar_ps(idx, _mm512_castps128_ps512(_mm_loadu_ps(v))));
+  // Masked, like tileLanes' broadcast (see there).
+  _mm512_store_ps(out, _mm512_maskz_permutexvar_ps(0xffff, idx, _mm512_zextps128_ps512(_mm_loadu_ps(v))));
 #elif defined(__AVX2__)
-  const __m256 t = _mm256_castps128_ps256(_mm_loadu_ps(v));
+  const __m256 t = _mm256_zextps128_ps256(_mm_loadu_ps(v));
   _mm256_store_ps(out, _mm256_permutevar8x32_ps(t, _mm256_set_epi32(1, 1, 1, 1, 0, 0, 0, 0)));
   _mm256_store_ps(out + 8, _mm256_permutevar8x32_ps(t, _mm256_set_epi32(3, 3, 3, 3, 2, 2, 2, 2)));
 #else
@@ -38,7 +39,9 @@ inline void rowLanes(const float* __restrict v, float* __restrict out) {
 inline void tileLanes(const float* __restrict v, float* __restrict out) {
   static_assert(ClusterPairs::kM == 4 && ClusterPairs::kLanes == 16, "a broadcast of four to sixteen");
 #if defined(__AVX512F__)
-  _mm512_store_ps(out, _mm512_broadcast_f32x4(_mm_loadu_ps(v)));
+  // The masked form: GCC 12's unmasked one reads an "undefined" vector that
+  // -Wmaybe-uninitialized reports at every use.
+  _mm512_store_ps(out, _mm512_maskz_broadcast_f32x4(0xffff, _mm_loadu_ps(v)));
 #elif defined(__AVX2__)
   const __m256 t = _mm256_broadcast_ps(reinterpret_cast<const __m128*>(v));
   _mm256_store_ps(out, t);

@@ -108,26 +108,33 @@ void Simulation::forceStage() {
   const double force_scale = m_ref * m_ref * d_.h * p_ref / (rho_ref * rho_ref);
   const double inv_m_ref = 1 / m_ref, inv_v_ref = 1 / v_ref, inv_p_ref = 1 / p_ref;
   const double inv_mu_ref = 1 / (d_.h * p_ref);
-#pragma omp parallel for schedule(static)
-  for (std::size_t c = 0; c < nc; ++c) {
-    v_ref_[c] = v_eval_[P[M * c]];
-    for (std::size_t k = 0; k < M; ++k) {
-      const std::size_t s = M * c + k;
-      const std::uint32_t i = P[s];
-      if (i == ClusterPairs::kEmpty) {  // padding: all zero
-        slot_.vx[s] = slot_.vy[s] = slot_.m[s] = slot_.ph[s] = slot_.vol[s] = slot_.mu[s] = slot_.kappa[s] = 0;
-        continue;
-      }
-      const Vec2 dv = v_eval_[i] - v_ref_[c];
-      const double irho = 1.0 / p_.rho[i], rr = rho_ref * irho;
-      slot_.vx[s] = narrow(dv.x());
-      slot_.vy[s] = narrow(dv.y());
-      slot_.m[s] = narrow(p_.mass[i] * inv_m_ref);
-      slot_.ph[s] = narrow(p_.p[i] * inv_p_ref * rr * rr);
-      slot_.vol[s] = narrow(p_.mass[i] * irho * inv_v_ref);
-      slot_.mu[s] = narrow(p_.mu[i] * inv_mu_ref);
-      slot_.kappa[s] = narrow(p_.kappa[i]);
-    }
+  for (std::size_t c = 0; c < nc; ++c) v_ref_[c] = v_eval_[P[M * c]];
+  // Every slot's fields as one vector loop (gathers by particle; padding reads particle 0 and
+  // is set to zero).
+  const std::size_t ns = cl_.slots();
+  const double *V = v_eval_.data()->data(), *VR = v_ref_.data()->data();
+  const double *RHO = p_.rho.data(), *PR = p_.p.data(), *MASS = p_.mass.data();
+  const double *MU = p_.mu.data(), *KAPPA = p_.kappa.data();
+  float *__restrict SVX = slot_.vx.data(), *__restrict SVY = slot_.vy.data();
+  float *__restrict SM = slot_.m.data(), *__restrict SPH = slot_.ph.data();
+  float *__restrict SVOL = slot_.vol.data(), *__restrict SMU = slot_.mu.data();
+  float *__restrict SK = slot_.kappa.data();
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t s = 0; s < ns; ++s) {
+    const bool real = P[s] != ClusterPairs::kEmpty;
+    const std::size_t i = real ? P[s] : 0, c = s / M;
+    const double irho = 1.0 / RHO[i], rr = rho_ref * irho;
+    const float vx = narrow(V[2 * i] - VR[2 * c]), vy = narrow(V[2 * i + 1] - VR[2 * c + 1]);
+    const float m = narrow(MASS[i] * inv_m_ref), ph = narrow(PR[i] * inv_p_ref * rr * rr);
+    const float vol = narrow(MASS[i] * irho * inv_v_ref), mu = narrow(MU[i] * inv_mu_ref);
+    const float kappa = narrow(KAPPA[i]);
+    SVX[s] = real ? vx : 0.0f;
+    SVY[s] = real ? vy : 0.0f;
+    SM[s] = real ? m : 0.0f;
+    SPH[s] = real ? ph : 0.0f;
+    SVOL[s] = real ? vol : 0.0f;
+    SMU[s] = real ? mu : 0.0f;
+    SK[s] = real ? kappa : 0.0f;
   }
 
   const std::uint32_t* nbr = nl_.nbr().data();
