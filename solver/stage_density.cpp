@@ -34,17 +34,20 @@ void Simulation::fillSlots() {
   slot_.resize(nc * M);
   float* __restrict X = slot_.x.data();
   float* __restrict Y = slot_.y.data();
+  const double* XP = p_.x.data()->data();
+  const double* R = cl_.ref().data()->data();
   // Padding sits far outside every support, where every kernel term is exactly zero; only the
-  // own pair's padding lanes meet (each other) and feed only padding slots.
-#pragma omp parallel for schedule(static)
-  for (std::size_t c = 0; c < nc; ++c) {
-    const Vec2& r = cl_.ref()[c];
-    for (std::size_t k = 0; k < M; ++k) {
-      const std::uint32_t i = P[M * c + k];
-      const bool real = i != ClusterPairs::kEmpty;
-      X[M * c + k] = real ? narrow(mi.x(p_.x[i].x() - r.x()) * ih) : 1e4f;
-      Y[M * c + k] = real ? narrow(mi.y(p_.x[i].y() - r.y()) * ih) : 1e4f;
-    }
+  // own pair's padding lanes meet (each other) and feed only padding slots. One vector loop over
+  // the slots (gathers by particle; padding reads particle 0).
+  const std::size_t ns = nc * M;
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t s = 0; s < ns; ++s) {
+    const bool real = P[s] != ClusterPairs::kEmpty;
+    const std::size_t i = real ? P[s] : 0, c = s / M;
+    const float x = narrow(mi.x(XP[2 * i] - R[2 * c]) * ih);
+    const float y = narrow(mi.y(XP[2 * i + 1] - R[2 * c + 1]) * ih);
+    X[s] = real ? x : 1e4f;
+    Y[s] = real ? y : 1e4f;
   }
 }
 
