@@ -134,13 +134,18 @@ std::size_t NeighborList::memoryBytes() const {
 bool NeighborList::needsRebuild(const std::vector<Vec2>& x, const Box& box, double skin) const {
   if (x_at_build_.size() != x.size()) return true;
   const double limit2 = 0.25 * skin * skin;
-  // Every step pays for this scan, so it runs on all threads (without the serial early exit).
+  // Every step pays for this scan, so it runs on all threads as one vector loop: the largest
+  // squared displacement, without an early exit.
   const std::size_t n = x.size();
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved)
-  for (std::size_t i = 0; i < n; ++i)
-    moved = moved || box.separation(x[i], x_at_build_[i]).squaredNorm() > limit2;
-  return moved;
+  const MinImage mi(box);
+  const double *X = x.data()->data(), *B = x_at_build_.data()->data();
+  double worst = 0;
+#pragma omp parallel for simd schedule(static) reduction(max : worst)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = mi.x(X[2 * i] - B[2 * i]), dy = mi.y(X[2 * i + 1] - B[2 * i + 1]);
+    worst = std::max(worst, dx * dx + dy * dy);
+  }
+  return worst > limit2;
 }
 
 }  // namespace rbcflow
