@@ -329,7 +329,8 @@ int reportCommand(const ReportOptions& o) {
     for (const StudyRun& r : s.runs)
       if (r.diag && !r.diag->cells.empty()) {
         plotted.push_back(*r.diag);
-        if (plotted.back().lower.empty()) plotted.back().name = r.variation + (r.status == "failed" ? " (failed)" : "");
+        if (plotted.back().lower.empty())
+          plotted.back().name = r.variation + (r.status == "failed" ? " (failed)" : "");
       }
     if (!plotted.empty()) {
       try {

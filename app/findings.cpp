@@ -794,9 +794,10 @@ void shear(const std::vector<StudyRun>& runs, std::vector<Finding>& out) {
       const double strain = shearRate(*r.spec) * r.t_stop;
       // The cause without its advice ("; try: ...").
       const std::string cause = r.cause.substr(0, r.cause.find("; try"));
-      angles.push_back({r.spec->cells[0].area_ratio, r.spec->top.velocity.x(), NAN, strain,
-                        fmt("the run at %.3g m/s stopped at a strain of ", r.spec->top.velocity.x()) +
-                            fmt("%.1f", strain) + fmt(" (t = %.3g ms), before a steady angle: ", r.t_stop * 1e3) +
+      const double u = r.spec->top.velocity.x();
+      angles.push_back({r.spec->cells[0].area_ratio, u, NAN, strain,
+                        fmt("the run at %.3g m/s stopped at a strain of ", u) + fmt("%.1f", strain) +
+                            fmt(" (t = %.3g ms), before a steady angle: ", r.t_stop * 1e3) +
                             (cause.empty() ? "failed" : cause)});
       continue;
     }

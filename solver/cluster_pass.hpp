@@ -22,7 +22,8 @@ inline void rowLanes(const float* __restrict v, float* __restrict out) {
 #if defined(__AVX512F__)
   const __m512i idx = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
   // Masked, like tileLanes' broadcast (see there).
-  _mm512_store_ps(out, _mm512_maskz_permutexvar_ps(0xffff, idx, _mm512_zextps128_ps512(_mm_loadu_ps(v))));
+  const __m512 t = _mm512_zextps128_ps512(_mm_loadu_ps(v));
+  _mm512_store_ps(out, _mm512_maskz_permutexvar_ps(0xffff, idx, t));
 #elif defined(__AVX2__)
   const __m256 t = _mm256_zextps128_ps256(_mm_loadu_ps(v));
   _mm256_store_ps(out, _mm256_permutevar8x32_ps(t, _mm256_set_epi32(1, 1, 1, 1, 0, 0, 0, 0)));

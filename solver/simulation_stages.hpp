@@ -1,5 +1,6 @@
-// What the files of the Simulation share and nothing else sees: the wall sides, the timed
-// stages in the order step() runs them, and the timer of one stage.
+// What the files of the Simulation share and nothing else sees: the wall sides, the block of
+// wall neighbours the pair stages vectorise, the timed stages in the order step() runs them,
+// and the timer of one stage.
 #pragma once
 
 #include <chrono>
@@ -13,6 +14,7 @@ enum Side : int { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
 
 // Wall neighbours of a particle whose kernel terms the pair stages evaluate as one vector loop.
 constexpr std::size_t kWallBlock = 16;
+
 enum StageId : int {
   kKickDrift, kNeighbors, kDensity, kWallPressure, kForces, kMembrane, kRepulsion, kKick, kHealth
 };
