@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "solver/buffer.hpp"
+
 namespace rbcflow {
 
 void ClusterPairs::build(const std::vector<Vec2>& x, std::size_t n_fluid, const Box& box,
@@ -171,10 +173,10 @@ void ClusterPairs::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
   }
   for (std::size_t ci = 0; ci < nc; ++ci) pair_begin_[ci + 1] += pair_begin_[ci];
   const std::size_t np = pair_begin_[nc];
-  // Fresh vectors of the exact size (see NeighborList).
-  pair_j_ = std::vector<std::uint32_t>(np);
-  off_x_ = std::vector<float>(np);
-  off_y_ = std::vector<float>(np);
+  // Every entry is written below.
+  resizeKeep(pair_j_, np);
+  resizeKeep(off_x_, np);
+  resizeKeep(off_y_, np);
   own_.assign(nc, np);
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::size_t ci = 0; ci < nc; ++ci) {
@@ -210,7 +212,7 @@ void ClusterPairs::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
     for (std::size_t d = 0; d < win_len_[c]; ++d)
       for (std::size_t k = 0; k < kM; ++k) ++cover_begin_[((chunk_begin_[c] + d) % nc) * kM + k + 1];
   for (std::size_t s = 0; s < nc * kM; ++s) cover_begin_[s + 1] += cover_begin_[s];
-  cover_ = std::vector<std::uint32_t>(cover_begin_.back());
+  resizeKeep(cover_, cover_begin_.back());
   {
     std::vector<std::uint32_t> fill(cover_begin_.begin(), cover_begin_.end() - 1);
     for (std::size_t c = 0; c < nchunks; ++c)

@@ -7,6 +7,7 @@
 #include <array>
 #include <vector>
 
+#include "solver/buffer.hpp"
 #include "solver/cluster_pairs.hpp"
 
 #if defined(__AVX2__) || defined(__AVX512F__)
@@ -74,8 +75,8 @@ template <std::size_t Q, class Prepare, class Pair>
 void clusterPass(const ClusterPairs& cl, std::vector<double>* acc, Prepare&& prepare, Pair&& pair) {
   constexpr std::size_t M = ClusterPairs::kM, L = ClusterPairs::kLanes;
   static_assert(M == 4, "the j-side sums add four runs of four lanes");
-  for (std::size_t q = 0; q < Q; ++q)
-    if (acc[q].size() != cl.bufferSlots()) acc[q] = std::vector<double>(cl.bufferSlots());
+  // Each chunk zeroes its part before it adds.
+  for (std::size_t q = 0; q < Q; ++q) resizeKeep(acc[q], cl.bufferSlots());
   const std::uint32_t* PJ = cl.pairJ().data();
 #pragma omp parallel for schedule(static)
   for (std::size_t c = 0; c < cl.chunks(); ++c) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solver/buffer.hpp"
+
 namespace rbcflow {
 
 namespace {
@@ -108,8 +110,8 @@ void NeighborList::build(const std::vector<Vec2>& x, std::size_t n_fluid, const 
     offsets_[i + 1] = c;
   }
   for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
-  // Fresh vectors of the exact size: resize() would keep up to twice the memory after growth.
-  nbr_ = std::vector<std::uint32_t>(offsets_[n]);
+  // Every entry is written below.
+  resizeKeep(nbr_, offsets_[n]);
   wall_begin_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {

@@ -70,10 +70,9 @@ void Simulation::densityStage() {
   const double* X = p_.x.data()->data();
   // The kernel factors of every lane of every cluster pair are kept for the force stage (same
   // positions), in single precision like the kernel terms themselves (cubicSplineTerms).
-  if (pair_f_.size() != cl_.pairs() * L) {
-    pair_f_ = std::vector<float>(cl_.pairs() * L);  // exact size, see NeighborList
-    pair_g_ = std::vector<float>(cl_.pairs() * L);
-  }
+  // Every lane is written by the pass below.
+  resizeKeep(pair_f_, cl_.pairs() * L);
+  resizeKeep(pair_g_, cl_.pairs() * L);
   float* PF = pair_f_.data();
   float* PG = pair_g_.data();
   grad_c_.resize(nf);
