@@ -186,14 +186,10 @@ INSTANTIATE_TEST_SUITE_P(
         // 50.1 um long (167 spacings; 50 um is not a multiple of 0.3 um).
         HardCase{"rc_leading_3.3um", "size_leading.toml", "", {"domain.length=5.01e-5"}, 0.3e-6},
         HardCase{"rc_leading_1.95um", "size_leading.toml", "", {}},
-        // Both cells through the throat by 0.4 ms. The scene's fixed 1e-9 s step (the paper's)
-        // would take 4e5 steps here; the adaptive step (the acoustic limit of the scene's
-        // sound-speed factor 28, 7.7e-9 s at this spacing, just below the membrane's 8e-9 s)
-        // takes 5.2e4.
-        HardCase{"stenosis_two_cells",
-                 "",
-                 "scenes/stenosis_two_cells.toml",
-                 {"time.end=4e-4", "time.dt=0"}}),
+        // Both cells through the throat by 0.4 ms, at the scene's adaptive step (the acoustic
+        // limit of its sound-speed factor 28, 7.7e-9 s at this spacing, just below the
+        // membrane's 8e-9 s): 5.2e4 steps, where the paper's fixed 1e-9 s would take 4e5.
+        HardCase{"stenosis_two_cells", "", "scenes/stenosis_two_cells.toml", {"time.end=4e-4"}}),
     [](const auto& info) {
       std::string n = info.param.name;
       for (char& c : n)

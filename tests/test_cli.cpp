@@ -111,7 +111,11 @@ TEST(Cli, CheckPrintsEveryStepLimit) {
                            "body_force 1.732e-07, membrane 2.963e-09\n"),
             std::string::npos)
       << text(log);
+  // The stenosis takes the acoustic step with the membrane in sub-steps; a fixed step is named.
   EXPECT_EQ(check("stenosis_two_cells.toml"), 0);
+  EXPECT_NE(text(log).find("dt limit 3.86408e-09 s [acoustic]"), std::string::npos) << text(log);
+  EXPECT_NE(text(log).find("membrane 2.963e-09 (x 2 sub-steps)\n"), std::string::npos) << text(log);
+  EXPECT_EQ(check("stenosis_two_cells.toml --set time.dt=1e-9 --set time.membrane_substeps=1"), 0);
   EXPECT_NE(text(log).find("membrane 2.963e-09; time.dt = 1e-09 fixed"), std::string::npos) << text(log);
   // With membrane sub-steps the step follows the fluid's limits, and the count is printed.
   EXPECT_EQ(check("shear_s06.toml --set cells[0].stretching_stiffness=5e-8"), 0);
