@@ -187,9 +187,14 @@ INSTANTIATE_TEST_SUITE_P(
         HardCase{"rc_leading_3.3um", "size_leading.toml", "", {"domain.length=5.01e-5"}, 0.3e-6},
         HardCase{"rc_leading_1.95um", "size_leading.toml", "", {}},
         // Both cells through the throat by 0.4 ms, at the scene's adaptive step (the acoustic
-        // limit of its sound-speed factor 28, 7.7e-9 s at this spacing, just below the
-        // membrane's 8e-9 s): 5.2e4 steps, where the paper's fixed 1e-9 s would take 4e5.
-        HardCase{"stenosis_two_cells", "", "scenes/stenosis_two_cells.toml", {"time.end=4e-4"}}),
+        // limit of its sound-speed factor 28, 7.7e-9 s at this spacing): 5.2e4 steps, where the
+        // paper's fixed 1e-9 s would take 4e5. Here the springs' limit (8e-9 s) is above the
+        // step, so "as many sub-steps as needed" would take one; 2, as at the scene's 0.2 um,
+        // puts the sub-stepped membrane through the constriction too.
+        HardCase{"stenosis_two_cells",
+                 "",
+                 "scenes/stenosis_two_cells.toml",
+                 {"time.end=4e-4", "time.membrane_substeps=2"}}),
     [](const auto& info) {
       std::string n = info.param.name;
       for (char& c : n)

@@ -796,7 +796,7 @@ TEST(SceneCheck, CapillaryScenesAreThePapersSection31SetUp) {
     EXPECT_EQ(s.band_width, 1e-6) << name;
     EXPECT_EQ(s.expected_speed, 0.05) << name;
     // The stiffer fluid (c0 = 28.3 m/s) keeps the density deviation below 1 %; its acoustic
-    // limit 0.35 h / (c0 + |v|max) is 2.970e-9 s at rest, just above the springs' 2.963e-9 s, and
+    // limit 0.35 h / (c0 + |v|max) is 2.965e-9 s at rest, just above the springs' 2.963e-9 s, and
     // binds once the flow exceeds 0.07 m/s (the runs reach 0.11 m/s).
     EXPECT_EQ(s.sound_speed_factor, 40.0) << name;
     EXPECT_EQ(dtLimits(s, derive(s), 0.0).binding(), DtLimit::Membrane) << name;
@@ -829,6 +829,17 @@ TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
   ASSERT_EQ(st.spec->cells.size(), 2u);
   EXPECT_EQ(st.spec->cells[0].center.x(), 3e-6);
   EXPECT_EQ(st.spec->cells[1].center.x(), 8e-6);
+  // The step of all three: adaptive, with the membrane in sub-steps, so that the acoustic limit
+  // (3.86e-9 s at rest) sets it, with 2 sub-steps of the springs' 2.96e-9 s; the paper's fixed
+  // 1e-9 s is a --set away (docs/results/speed.md, "The stenosis at the adaptive step").
+  auto expectSubsteppedStep = [](const SceneSpec& s, const char* file) {
+    EXPECT_EQ(s.dt, 0.0) << file;
+    EXPECT_EQ(s.membrane_substeps, 0) << file;
+    const DtLimits l = dtLimits(s, derive(s), 0.0);
+    EXPECT_EQ(l.binding(), DtLimit::Acoustic) << file;
+    EXPECT_EQ(l.membrane_substeps, 2) << file;
+  };
+  expectSubsteppedStep(*st.spec, "stenosis_two_cells.toml");
   // The single-cell cases of Fig. 26: the same capillary, one cell at l1 = 8 um and at 3 um.
   for (const auto& [file, l1] : {std::pair{"stenosis_one_cell_l1_8.toml", 8e-6},
                                  std::pair{"stenosis_one_cell_l1_3.toml", 3e-6}}) {
@@ -838,6 +849,7 @@ TEST(SceneCheck, StenosisAndShearScenesAreTheIssuesSetUps) {
     EXPECT_EQ(one.spec->pressure_drop, 615.0) << file;
     ASSERT_EQ(one.spec->cells.size(), 1u) << file;
     EXPECT_EQ(one.spec->cells[0].center.x(), l1) << file;
+    expectSubsteppedStep(*one.spec, file);
   }
 
   const ParseResult sh = parseSceneFile(kScenes + "/shear_s06.toml");
