@@ -23,7 +23,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
-# Open MPI spreads a sweep's runs over ranks and machines (app/sweep_mpi.cpp); optional.
+# Open MPI spreads a sweep's runs over ranks and machines (app/studies/sweep_mpi.cpp); optional.
 find_package(MPI COMPONENTS C)
 # Rendering and VTK output (render/): Debian's VTK 9.1 is built for X only, so off-screen frames
 # come from an EGL context of our own, or from VTK's X window on an X display such as Xvfb
@@ -33,7 +33,7 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage Re
   InteractionStyle RenderingAnnotation)
 find_package(OpenGL REQUIRED COMPONENTS EGL GLX)
 find_package(X11 REQUIRED)
-# The interactive window (app/gui/): GLFW for the window, Debian's static Dear ImGui with its
+# The interactive window (app/interactive/gui/): GLFW for the window, Debian's static Dear ImGui with its
 # GLFW and OpenGL 3 back ends. Without them, rbcflow gui says how to get it.
 if(RBCFLOW_GUI)
   find_package(glfw3 3.3 REQUIRED)
@@ -66,6 +66,7 @@ if(RBCFLOW_FUZZ)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
   add_subdirectory(solver)
+  add_subdirectory(app/studies)  # the study-file parser alone (rbcflow_study_file)
   add_subdirectory(tests/fuzz)
   return()
 endif()

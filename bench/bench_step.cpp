@@ -8,8 +8,8 @@
 #include <cstring>
 #include <string>
 
-#include "solver/scene_parse.hpp"
-#include "solver/simulation.hpp"
+#include "solver/scene/scene_parse.hpp"
+#include "solver/step/simulation.hpp"
 
 namespace {
 

@@ -33,8 +33,8 @@
 #include <vector>
 
 #include "render/polydata.hpp"
-#include "solver/file_io.hpp"
-#include "solver/snapshot.hpp"
+#include "solver/base/file_io.hpp"
+#include "solver/io/snapshot.hpp"
 
 namespace rbcflow::render {
 

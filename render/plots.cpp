@@ -1,7 +1,6 @@
 // Diagnostics plots with VTK charts (see plots.hpp).
 #include "render/plots.hpp"
 
-#include <H5Cpp.h>
 #include <cmath>
 
 #include <vtkAxis.h>
@@ -25,7 +24,7 @@
 
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
-#include "solver/cell_roles.hpp"
+#include "solver/io/diagnostics.hpp"
 
 namespace rbcflow::render {
 
@@ -37,19 +36,8 @@ namespace {
 // glyph in VTK 9.1's context device, so the picture is sized for 12 pt labels.
 constexpr int kPlotWidth = 960, kPlotHeight = 500;  // [px], the legend takes ~140 px on the right
 
-// A series of diagnostics.h5 in the unit its dataset's "unit" attribute must state, times
-// `scale` to the plotting unit.
-std::vector<double> readSeries(H5::H5File& f, const std::string& path, const char* unit,
-                               double scale) {
-  H5::DataSet ds = f.openDataSet(path);
-  std::string stored;
-  H5::Attribute a = ds.openAttribute("unit");
-  a.read(a.getStrType(), stored);
-  if (stored != unit)
-    throw std::runtime_error(f.getFileName() + ": " + path + ": unit '" + stored + "', expected '" +
-                             unit + "'");
-  std::vector<double> v(ds.getSpace().getSimpleExtentNpoints());
-  if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+// A series in SI units times `scale`: the plotting unit.
+std::vector<double> scaled(std::vector<double> v, double scale) {
   for (double& x : v) x *= scale;
   return v;
 }
@@ -165,44 +153,22 @@ bool buildChart(vtkChartXY* chart, const Quantity& q, const std::vector<RunDiagn
 }  // namespace
 
 RunDiagnostics readRunDiagnostics(const fs::path& run) {
-  const fs::path file = run / "diagnostics.h5";
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw std::runtime_error(file.string() + ": file missing");
+  const RunSeries series = readRunSeries(run / "diagnostics.h5");
   RunDiagnostics d;
   d.name = fs::absolute(run).lexically_normal().filename().string();
   if (d.name.empty())
     d.name = fs::absolute(run).lexically_normal().parent_path().filename().string();
-  try {
-    H5::Exception::dontPrint();
-    H5::H5File f(file.string(), H5F_ACC_RDONLY);
-    d.t = readSeries(f, "/global/t", "s", 1e3);
-    // The cells in index order: /cells/cell_0, cell_1, ...
-    if (!f.nameExists("/cells")) return d;
-    H5::Group cells = f.openGroup("/cells");
-    std::map<int, std::string> names;
-    for (hsize_t i = 0; i < cells.getNumObjs(); ++i) {
-      const std::string n = cells.getObjnameByIdx(i);
-      if (n.rfind("cell_", 0) == 0) names[std::stoi(n.substr(5))] = "/cells/" + n + "/";
-    }
-    for (const auto& [k, g] : names) {
-      RunDiagnostics::Cell c;
-      c.di = readSeries(f, g + "di", "-", 1);
-      c.velocity_x = readSeries(f, g + "velocity_x", "m/s", 1e3);
-      c.next_distance = readSeries(f, g + "next_distance", "m", 1e6);
-      c.dp = readSeries(f, g + "dp", "Pa", 1);
-      c.centroid_x = readSeries(f, g + "centroid_x", "m", 1e6);
-      c.inclination = readSeries(f, g + "inclination", "deg", 1);
-      d.cells.push_back(std::move(c));
-    }
-    std::vector<double> x0;
-    for (const auto& c : d.cells) x0.push_back(c.centroid_x.empty() ? 0.0 : c.centroid_x.front());
-    const std::vector<std::string> roles = cellRoles(x0);
-    for (std::size_t k = 0; k < d.cells.size(); ++k) d.cells[k].role = roles[k];
-  } catch (const H5::Exception& e) {
-    throw std::runtime_error(file.string() + ": cannot read diagnostics (" + e.getDetailMsg() +
-                             ")");
-  } catch (const std::logic_error&) {  // std::stoi: not a number, or out of range
-    throw std::runtime_error(file.string() + ": /cells holds a group not named cell_<k>");
+  d.t = scaled(series.t, 1e3);
+  for (const RunSeries::Cell& s : series.cells) {
+    RunDiagnostics::Cell c;
+    c.di = s["di"];
+    c.velocity_x = scaled(s["velocity_x"], 1e3);
+    c.next_distance = scaled(s["next_distance"], 1e6);
+    c.dp = s["dp"];
+    c.centroid_x = scaled(s["centroid_x"], 1e6);
+    c.inclination = s["inclination"];
+    c.role = s.role;
+    d.cells.push_back(std::move(c));
   }
   return d;
 }

@@ -26,7 +26,7 @@ struct RunDiagnostics {
     std::string role;                   // single, leading, middle or trailing (cellRoles)
   };
   std::vector<Cell> cells;  // empty: the run has no cells
-  // For the mean of replicas (app/ensemble.hpp): the smallest and largest replica's values per
+  // For the mean of replicas (app/studies/ensemble.hpp): the smallest and largest replica's values per
   // row, drawn as a band around each curve; empty for one run.
   std::vector<Cell> lower, upper;
 };

@@ -19,7 +19,7 @@
 
 #include <vtkSmartPointer.h>
 
-#include "solver/snapshot.hpp"
+#include "solver/io/snapshot.hpp"
 
 class vtkPolyData;
 

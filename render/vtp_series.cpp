@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 #include "render/polydata.hpp"
-#include "solver/file_io.hpp"
+#include "solver/base/file_io.hpp"
 
 namespace rbcflow::render {
 

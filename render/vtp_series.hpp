@@ -11,14 +11,14 @@
 
 #include <vtkSmartPointer.h>
 
-#include "solver/series_index.hpp"
-#include "solver/snapshot.hpp"
+#include "solver/io/series_index.hpp"
+#include "solver/io/snapshot.hpp"
 
 class vtkPolyData;
 
 namespace rbcflow::render {
 
-// The index's entries and reader (solver/series_index.hpp), under the renderer's names too.
+// The index's entries and reader (solver/io/series_index.hpp), under the renderer's names too.
 using rbcflow::SeriesEntry;
 using rbcflow::readSeriesIndex;
 

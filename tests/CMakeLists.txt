@@ -11,6 +11,8 @@ add_executable(rbcflow_tests
   test_gui.cpp
   test_h5_output.cpp
   test_kernel.cpp
+  test_layers.cpp
+  test_coordinator.cpp
   test_membrane.cpp
   test_movie.cpp
   test_neighbors.cpp
@@ -27,7 +29,7 @@ add_executable(rbcflow_tests
   test_findings.cpp
   test_worker.cpp
 )
-target_link_libraries(rbcflow_tests PRIVATE rbcflow_app GTest::gtest_main)
+target_link_libraries(rbcflow_tests PRIVATE rbcflow_studies rbcflow_interactive GTest::gtest_main)
 target_compile_definitions(rbcflow_tests PRIVATE
   RBCFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RBCFLOW_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}"

@@ -1,5 +1,5 @@
 // For tests that edit a checkpoint through HDF5: the edit no longer matches the checksum in the
-// file's first 512 bytes (solver/checkpoint.cpp); restamp() writes the one it would have had, so
+// file's first 512 bytes (solver/io/checkpoint.cpp); restamp() writes the one it would have had, so
 // that the checks behind it are reached.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The bounds a scene, the command line and a loaded checkpoint are held to (README, "Errors"):
+// The bounds a scene, the command line and a loaded checkpoint are held to (docs/cli.md, "Errors and bounds"):
 // each hostile input of the robustness issue is refused with exit 2 and a message naming the key
 // or dataset, before anything runs, instead of hanging, crashing or filling the disk.
 #include <gtest/gtest.h>
@@ -15,9 +15,9 @@
 #include <functional>
 #include <string>
 
-#include "solver/scene_check.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_parse.hpp"
 #include "tests/checkpoint_stamp.hpp"
-#include "solver/scene_parse.hpp"
 
 using namespace rbcflow;
 namespace fs = std::filesystem;

@@ -9,10 +9,10 @@
 #include <ostream>
 #include <string>
 
-#include "solver/eos.hpp"
-#include "solver/kernel.hpp"
-#include "solver/simulation.hpp"
-#include "solver/study.hpp"
+#include "app/studies/study.hpp"
+#include "solver/model/eos.hpp"
+#include "solver/model/kernel.hpp"
+#include "solver/step/simulation.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;

@@ -7,11 +7,11 @@
 
 #include <omp.h>
 
-#include "solver/derived.hpp"
-#include "solver/membrane.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_params.hpp"
-#include "solver/simulation.hpp"
+#include "solver/model/membrane.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_params.hpp"
+#include "solver/step/simulation.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
@@ -168,6 +168,7 @@ TEST(Cells, LiveParametersApplyInPlaceAndGeometryIsRefused) {
   for (int k = 0; k < 3; ++k) ASSERT_TRUE(sim.step());
   const std::vector<Vec2> x = sim.particles().x;
   const double bend = sim.cells()[0].energy.bend, t = sim.time();
+  const MembraneParams before = sim.cells()[0].params;
   SceneSpec s = sim.spec();
   s.cells[0].k_b *= 2;
   s.plasma.viscosity = 2e-3;
@@ -176,6 +177,8 @@ TEST(Cells, LiveParametersApplyInPlaceAndGeometryIsRefused) {
   EXPECT_EQ(sim.time(), t);
   EXPECT_EQ(sim.particles().x, x);
   EXPECT_EQ(sim.cells()[0].params.k_b, s.cells[0].k_b);
+  EXPECT_EQ(sim.cells()[0].params.l0, before.l0);  // the geometry's, as seeded
+  EXPECT_EQ(sim.cells()[0].params.s_e, before.s_e);
   EXPECT_NEAR(sim.cells()[0].energy.bend / bend, 2.0, 1e-12);
   const Particles& p = sim.particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -257,8 +260,7 @@ TEST(Cells, AtResolutionScalesNodesAndStiffnessesAndKeepsTheShape) {
   EXPECT_EQ(coarse.cells[0].k_s, fine.cells[0].k_s);
   EXPECT_TRUE(checkScene(coarse).empty());
   auto shape = [](const CellSpec& c) {
-    return restShape(c.radius, c.area_ratio, MembraneParams{c.k_l, c.k_b, c.k_s, 0, 0},
-                     std::size_t(c.nodes));
+    return restShape(c.radius, c.area_ratio, membraneParams(c), std::size_t(c.nodes));
   };
   const RestShape s44 = shape(coarse.cells[0]), s88 = shape(fine.cells[0]),
                   s176 = shape(atResolution(fine, 0.1e-6).cells[0]);

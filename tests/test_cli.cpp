@@ -474,9 +474,12 @@ radius = 1.95e-6
 }
 
 // Cells issue, "speed against error": one row per spacing, each cell rescaled with it, and the
-// differences taken to the finest spacing (zero there). 2 us of the single-cell capillary.
+// differences taken to the finest spacing (zero there). 2 us of the single-cell capillary, a
+// sweep of one run per spacing in --out.
 TEST(Cli, BenchConvergencePrintsOneRowPerSpacingWithDifferencesToTheFinest) {
-  const std::string cmd = kBin + " bench --convergence --dx 4e-7 3e-7 --end 2e-6 --json --threads 1";
+  const fs::path out = scratch("bench_convergence");
+  const std::string cmd = kBin + " bench --convergence --dx 4e-7 3e-7 --end 2e-6 --json --threads 1 --out " +
+                          out.string() + " 2>" + out.string() + ".log";
   FILE* p = popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   char line[4096];
@@ -497,6 +500,9 @@ TEST(Cli, BenchConvergencePrintsOneRowPerSpacingWithDifferencesToTheFinest) {
                      rows[0]["di"][k].get<double>() - rows[1]["di"][k].get<double>());
   }
   EXPECT_EQ(rows[0]["leaks"], 0);
+  // Each spacing is a run folder of the sweep, with its record.
+  EXPECT_TRUE(fs::is_regular_file(out / "dx_0.4um" / "diagnostics.h5"));
+  EXPECT_TRUE(fs::is_regular_file(out / "sweep.json"));
 }
 
 // The timing's JSON: every stage's seconds and nanoseconds per fluid particle-step, and the

@@ -1,4 +1,4 @@
-// Replicas and their ensemble summary (app/ensemble.hpp): the statistics on known numbers,
+// Replicas and their ensemble summary (app/studies/ensemble.hpp): the statistics on known numbers,
 // ensemble.h5 as written, and runs that are not replicas of one scene refused.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "app/ensemble.hpp"
+#include "app/studies/ensemble.hpp"
 
 using namespace rbcflow;
 using namespace rbcflow::app;

@@ -1,12 +1,12 @@
 // Tait equation of state (paper Eq. 7).
 #include <gtest/gtest.h>
 
-#include "solver/eos.hpp"
+#include "solver/model/eos.hpp"
 
 using namespace rbcflow;
 
 TEST(Eos, ZeroAtRestAndSoundSpeedSquaredAsSlope) {
-  const double rho0 = 1025, c0 = 2.0, b = rho0 * c0 * c0 / 7;
+  const double rho0 = 1025, c0 = 2.0, b = taitStiffness(rho0, c0);
   EXPECT_EQ(taitPressure(rho0, rho0, b), 0.0);
   const double e = 1e-6 * rho0;
   const double slope = (taitPressure(rho0 + e, rho0, b) - taitPressure(rho0 - e, rho0, b)) / (2 * e);

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "app/findings.hpp"
-#include "solver/cell_roles.hpp"
+#include "app/studies/findings.hpp"
+#include "solver/model/cell_roles.hpp"
 
 using namespace rbcflow;
 using namespace rbcflow::app;

@@ -18,14 +18,14 @@
 #include <set>
 #include <thread>
 
-#include "app/gui_model.hpp"
-#include "app/gui_script.hpp"
-#include "app/sim_worker.hpp"
-#include "app/view_renderer.hpp"
+#include "app/interactive/gui_model.hpp"
+#include "app/interactive/gui_script.hpp"
+#include "app/interactive/sim_worker.hpp"
+#include "app/interactive/view_renderer.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/offscreen.hpp"
-#include "solver/scene_params.hpp"
-#include "solver/scene_parse.hpp"
+#include "solver/scene/scene_params.hpp"
+#include "solver/scene/scene_parse.hpp"
 #include "tests/test_scenes.hpp"
 #include "tests/test_xvfb.hpp"
 

@@ -5,8 +5,8 @@
 
 #include <filesystem>
 
-#include "solver/h5_output.hpp"
-#include "solver/validation.hpp"
+#include "solver/io/h5_output.hpp"
+#include "solver/step/validation.hpp"
 
 using namespace rbcflow;
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "solver/kernel.hpp"
+#include "solver/model/kernel.hpp"
 
 using namespace rbcflow;
 

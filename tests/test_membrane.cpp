@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "solver/membrane.hpp"
+#include "solver/model/membrane.hpp"
 
 using namespace rbcflow;
 

@@ -8,8 +8,8 @@
 #include <random>
 #include <set>
 
-#include "solver/cluster_pairs.hpp"
-#include "solver/neighbor_list.hpp"
+#include "solver/step/cluster_pairs.hpp"
+#include "solver/step/neighbor_list.hpp"
 
 using namespace rbcflow;
 

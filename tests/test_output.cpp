@@ -12,20 +12,23 @@
 
 #include <atomic>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
+#include <utility>
 
 #include "tests/checkpoint_stamp.hpp"
-#include "app/writer_thread.hpp"
+#include "app/run/writer_thread.hpp"
 #include "render/polydata.hpp"
 #include "render/vtp_series.hpp"
-#include "solver/checkpoint.hpp"
-#include "solver/scene_write.hpp"
-#include "solver/snapshot.hpp"
+#include "solver/io/checkpoint.hpp"
+#include "solver/io/snapshot.hpp"
+#include "solver/scene/scene_parse.hpp"
+#include "solver/scene/scene_write.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
@@ -42,9 +45,57 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-template <class T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+// Each field of a state (forEachField) as its name and its bytes.
+std::vector<std::pair<std::string, std::string>> fieldBytes(const DynamicState& s) {
+  std::vector<std::pair<std::string, std::string>> out;
+  forEachField(s, [&](const StateField& field, const auto& value) {
+    if constexpr (kStateArray<std::decay_t<decltype(value)>>)
+      out.emplace_back(field.name, std::string(reinterpret_cast<const char*>(value.data()),
+                                               value.size() * sizeof(value[0])));
+    else
+      out.emplace_back(field.name,
+                       std::string(reinterpret_cast<const char*>(&value), sizeof value));
+  });
+  return out;
+}
+
+// Every field of `a` bit for bit that of `b`.
+void expectSameState(const DynamicState& a, const DynamicState& b) {
+  const auto fa = fieldBytes(a), fb = fieldBytes(b);
+  for (std::size_t k = 0; k < fa.size(); ++k)
+    EXPECT_TRUE(fa[k].second == fb[k].second) << fa[k].first << " differs";
+}
+
+// The attributes of an HDF5 object: name -> type class and size, and the value (a string's text).
+std::map<std::string, std::string> attributesOf(const H5::H5Object& o) {
+  std::map<std::string, std::string> out;
+  for (int k = 0; k < o.getNumAttrs(); ++k) {
+    H5::Attribute a = o.openAttribute(static_cast<unsigned>(k));
+    const H5::DataType t = a.getDataType();
+    std::string value;
+    if (t.getClass() == H5T_STRING) {
+      a.read(a.getStrType(), value);
+    } else {
+      value.resize(t.getSize());
+      a.read(t, value.data());
+    }
+    out[a.getName()] =
+        std::to_string(t.getClass()) + " " + std::to_string(t.getSize()) + ": " + value;
+  }
+  return out;
+}
+
+// A dataset's type class and size, shape and bytes.
+std::string layoutOf(const H5::DataSet& d) {
+  const H5::DataType t = d.getDataType();
+  const H5::DataSpace space = d.getSpace();
+  std::vector<hsize_t> dims(space.getSimpleExtentNdims());
+  space.getSimpleExtentDims(dims.data());
+  std::string out = std::to_string(t.getClass()) + " " + std::to_string(t.getSize()) + " (";
+  for (hsize_t n : dims) out += std::to_string(n) + " ";
+  std::string bytes(space.getSimpleExtentNpoints() * t.getSize(), '\0');
+  if (!bytes.empty()) d.read(bytes.data(), t);
+  return out + "): " + bytes;
 }
 
 std::string readError(const std::string& path) {
@@ -76,13 +127,8 @@ TEST(Checkpoint, RestoredRunContinuesBitwise) {
   for (int k = 0; k < 60; ++k) ASSERT_TRUE(second.step());
 
   const DynamicState a = whole.dynamicState(), b = second.dynamicState();
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.t, b.t);
-  EXPECT_TRUE(sameBits(a.x, b.x));
-  EXPECT_TRUE(sameBits(a.v, b.v));
-  EXPECT_TRUE(sameBits(a.rho, b.rho));
   ASSERT_EQ(a.cell_energy.size(), 1u);
-  EXPECT_EQ(a.cell_energy[0].bend, b.cell_energy[0].bend);
+  expectSameState(a, b);
   // The state moved: the comparison is not between two copies of the initial state.
   EXPECT_GT(whole.particles().v[0].norm(), 0.0);
 }
@@ -127,6 +173,30 @@ TEST(Checkpoint, DamagedOrForeignFilesAreRefusedWithTheReason) {
   const std::string uaf = std::string(RBCFLOW_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/hdf5_use_after_free.h5";
   EXPECT_NE(readError(uaf).find("not an rbcflow checkpoint of format version 2"), std::string::npos)
       << readError(uaf);
+}
+
+// A checkpoint an earlier rbcflow wrote (the fuzzer's seed) loads into its scene, and written
+// again it has the same attributes and datasets: names, types, shapes, units, checksums, values.
+TEST(Checkpoint, OneOfAnEarlierRbcflowLoadsAndIsWrittenAgainInTheSameLayout) {
+  const std::string earlier =
+      std::string(RBCFLOW_SOURCE_DIR) + "/tests/fuzz/corpus/checkpoint/couette.h5";
+  const Checkpoint c = readCheckpoint(earlier);
+  Simulation sim(parseSceneString(c.scene, "couette.h5").spec.value());
+  restoreCheckpoint(sim, c, earlier);
+  EXPECT_EQ(sim.stepCount(), c.state.step);
+
+  const fs::path again = scratch("earlier") / "checkpoint.h5";
+  writeCheckpoint(again.string(), c);
+  expectSameState(readCheckpoint(again.string()).state, c.state);
+  H5::H5File a(earlier, H5F_ACC_RDONLY), b(again.string(), H5F_ACC_RDONLY);
+  EXPECT_EQ(attributesOf(a), attributesOf(b));
+  ASSERT_EQ(a.getNumObjs(), b.getNumObjs());
+  for (hsize_t k = 0; k < a.getNumObjs(); ++k) {
+    const std::string name = a.getObjnameByIdx(k);
+    const H5::DataSet da = a.openDataSet(name), db = b.openDataSet(name);
+    EXPECT_TRUE(layoutOf(da) == layoutOf(db)) << name;
+    EXPECT_EQ(attributesOf(da), attributesOf(db)) << name;
+  }
 }
 
 // Item 3: the state of one scene does not go into the particles of another.

@@ -43,8 +43,8 @@
 #include "render/plots.hpp"
 #include "render/polydata.hpp"
 #include "render/vtp_series.hpp"
-#include "solver/h5_output.hpp"
-#include "solver/snapshot.hpp"
+#include "solver/io/h5_output.hpp"
+#include "solver/io/snapshot.hpp"
 #include "tests/test_xvfb.hpp"
 
 namespace fs = std::filesystem;

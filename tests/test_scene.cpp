@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "solver/derived.hpp"
-#include "solver/membrane.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_error.hpp"
-#include "solver/scene_params.hpp"
-#include "solver/scene_parse.hpp"
-#include "solver/scene_reference.hpp"
-#include "solver/scene_write.hpp"
+#include "solver/model/membrane.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_error.hpp"
+#include "solver/scene/scene_params.hpp"
+#include "solver/scene/scene_parse.hpp"
+#include "solver/scene/scene_reference.hpp"
+#include "solver/scene/scene_write.hpp"
 
 namespace rbcflow {
 namespace {
@@ -1424,7 +1424,7 @@ TEST(SceneWrite, EveryApplicableKeyIsWrittenInItsSectionWithItsUnit) {
 TEST(SceneReference, CommittedDocsMatchTheParameterTable) {
   const std::string path = RBCFLOW_SOURCE_DIR "/docs/scene-reference.md";
   EXPECT_EQ(readFile(path), sceneReferenceMarkdown())
-      << path << " is out of date with solver/scene_params.cpp; regenerate it from the project "
+      << path << " is out of date with solver/scene/scene_params.cpp; regenerate it from the project "
       << "root with: rbcflow keys > docs/scene-reference.md";
 }
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "solver/derived.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_parse.hpp"
-#include "solver/scene_spec.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_parse.hpp"
+#include "solver/scene/scene_spec.hpp"
 
 namespace rbcflow::test {
 

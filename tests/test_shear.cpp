@@ -7,7 +7,7 @@
 #include <numbers>
 #include <string>
 
-#include "solver/simulation.hpp"
+#include "solver/step/simulation.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;

@@ -4,9 +4,10 @@
 
 #include <cstdio>
 #include <random>
+#include <string>
 
-#include "solver/simulation.hpp"
-#include "solver/validation.hpp"
+#include "solver/step/simulation.hpp"
+#include "solver/step/validation.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;
@@ -26,6 +27,22 @@ SceneSpec periodicPatch() {
 }
 
 }  // namespace
+
+// The stage table: a step runs and times each stage once, membrane and repulsion only in a scene
+// with cells.
+TEST(Simulation, EachStepRunsEveryStageTheSceneNeedsOnce) {
+  for (SceneSpec s : {periodicPatch(), test::drivenCell()}) {
+    s.check_interval = 1;
+    Simulation sim(s);
+    sim.resetStageTimes();
+    ASSERT_TRUE(sim.step());
+    for (const StageTime& st : sim.stageTimes()) {
+      const std::string name = st.name;
+      const bool needed = !s.cells.empty() || (name != "membrane" && name != "repulsion");
+      EXPECT_EQ(st.calls, needed ? 1u : 0u) << s.name << ": " << name;
+    }
+  }
+}
 
 // Pressure and viscous pair terms are antisymmetric (paper Eq. 5 with kappa_ij symmetric), so
 // the total force sum_i m_i a_i vanishes for any disordered state: each cluster pair's force is

@@ -2,11 +2,13 @@
 // mass conservation through the throat.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include "solver/simulation.hpp"
-#include "solver/snapshot.hpp"
+#include "solver/io/snapshot.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/step/simulation.hpp"
 
 using namespace rbcflow;
 
@@ -103,6 +105,29 @@ TEST(Stenosis, SnapshotWallsFollowTheProfile) {
     }
   }
   EXPECT_NEAR(s.walls[0][100].y(), 2e-6, 1e-15);  // the throat, x = 10 um
+}
+
+// The signed wall distance the wall terms and the scene checker both use (the gap times the
+// cosine of the wall's slope) is, within 2 dx of the stenosed surface (where the checker's dx
+// rule and the wall terms act), the distance to the surface itself to 2 % of dx (the curvature's
+// part; measured 1.4 %), and negative behind it.
+TEST(Stenosis, SignedWallDistanceIsTheDistanceToTheSurfaceNearIt) {
+  const SceneSpec s = stenosedChannel();
+  auto nearest = [&](const Vec2& q) {  // to the bottom surface, sampled every 1e-3 dx
+    double best = HUGE_VAL;
+    for (int k = -3000; k <= 3000; ++k) {
+      const double x = q.x() + 1e-3 * k * s.dx;
+      best = std::min(best, (q - Vec2(x, bottomSurface(x))).norm());
+    }
+    return best;
+  };
+  for (double x = 4e-6; x <= 16e-6; x += 0.37 * s.dx)
+    for (const double d : {0.25, 0.5, 1.0, 2.0}) {
+      const Vec2 front(x, bottomSurface(x) + d * s.dx), behind(x, bottomSurface(x) - d * s.dx);
+      EXPECT_NEAR(signedWallDistance(s, front, kBottom), nearest(front), 0.02 * s.dx)
+          << front.transpose();
+      EXPECT_LT(signedWallDistance(s, behind, kBottom), 0.0) << behind.transpose();
+    }
 }
 
 // Mass conservation through the constriction at the default time.cfl = 1: once the flow has

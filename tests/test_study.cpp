@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "solver/scene_check.hpp"
-#include "solver/scene_parse.hpp"
-#include "solver/study.hpp"
+#include "app/studies/study.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_parse.hpp"
 
 using namespace rbcflow;
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "solver/simulation.hpp"
+#include "solver/step/simulation.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;

@@ -1,4 +1,4 @@
-// The interactive worker (app/sim_worker.hpp): commands at step boundaries, the mailbox, live
+// The interactive worker (app/interactive/sim_worker.hpp): commands at step boundaries, the mailbox, live
 // edits in place, geometric edits as rebuilds, refused edits, divergence and shutdown.
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <iostream>
 #include <numbers>
 
-#include "app/sim_worker.hpp"
-#include "solver/membrane.hpp"
+#include "app/interactive/sim_worker.hpp"
+#include "solver/model/membrane.hpp"
 #include "tests/test_scenes.hpp"
 
 using namespace rbcflow;

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "solver/checkpoint.hpp"
+#include "solver/io/checkpoint.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/rbcflow_fuzz_ckpt_" + std::to_string(getpid()) + ".h5";

@@ -16,10 +16,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "solver/checkpoint.hpp"
-#include "solver/derived.hpp"
-#include "solver/scene_parse.hpp"
-#include "solver/scene_write.hpp"
+#include "solver/io/checkpoint.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/scene/scene_parse.hpp"
+#include "solver/scene/scene_write.hpp"
 
 namespace {
 

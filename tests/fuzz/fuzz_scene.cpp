@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "solver/derived.hpp"
-#include "solver/scene_check.hpp"
-#include "solver/scene_parse.hpp"
+#include "solver/scene/derived.hpp"
+#include "solver/scene/scene_check.hpp"
+#include "solver/scene/scene_parse.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "solver/series_index.hpp"
+#include "solver/io/series_index.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   (void)rbcflow::parseSeriesIndex(std::string_view(reinterpret_cast<const char*>(data), size));

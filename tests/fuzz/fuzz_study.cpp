@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "solver/study.hpp"
+#include "app/studies/study.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/rbcflow_fuzz_study_" + std::to_string(getpid()) + ".toml";
