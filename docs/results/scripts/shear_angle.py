@@ -29,7 +29,7 @@ def node_angles(run, cell, length):
     with h5py.File(h5(run, 'fields.h5'), 'r') as f:
         for name in sorted(f['/frames']):
             g = f['/frames'][name]
-            node = (g['kind'][:] == 2) & (g['cell'][:] == cell)  # kind 2: membrane (solver/types.hpp)
+            node = (g['kind'][:] == 2) & (g['cell'][:] == cell)  # kind 2: membrane (solver/base/types.hpp)
             x = g['position'][:][node]
             # Continuous across the periodic x boundary: each node relative to node 0.
             x[:, 0] = x[0, 0] + (x[:, 0] - x[0, 0] + 0.5 * length) % length - 0.5 * length
