@@ -15,6 +15,7 @@
 #include <functional>
 #include <string>
 
+#include "app/studies/study.hpp"
 #include "solver/scene/scene_check.hpp"
 #include "solver/scene/scene_parse.hpp"
 #include "tests/checkpoint_stamp.hpp"
@@ -165,4 +166,43 @@ TEST(Bounds, LoadedCheckpointsAreValidated) {
                                (dir / "y").string());
   EXPECT_EQ(before.code, 2);
   EXPECT_NE(before.err.find("before the checkpoint's t"), std::string::npos) << before.err;
+}
+
+// A table header or dotted key 50,000 levels deep (100 KB) crashed toml++'s recursive parser
+// (SIGSEGV, exit 139) in check, run and sweep --check: the scene and study parsers refuse such a
+// line, with its place, before toml++ sees it; a --set value so deep is taken as a string and
+// refused by its key's type. Dots inside strings and comments do not count.
+TEST(Bounds, KeysNestedTooDeepForTheParserAreRefusedBeforeParsing) {
+  std::string header = "[a";
+  for (int k = 0; k < 50000; ++k) header += ".a";
+  header += "]\n";
+  const std::string scene = "name = \"deep\"\n" + header + "x = 1\n";
+  const ParseResult p = parseSceneString(scene, "deep.toml");
+  ASSERT_FALSE(p.ok());
+  ASSERT_EQ(p.errors.size(), 1u);
+  EXPECT_EQ(p.errors[0].line, 2);
+  EXPECT_NE(p.errors[0].reason.find("more than 1000 dots on one line"), std::string::npos)
+      << p.errors[0].format();
+  // The same line as a dotted key, and in a study file.
+  const fs::path dir = fs::temp_directory_path() / "rbcflow_bounds_deep";
+  fs::create_directories(dir);
+  std::ofstream(dir / "deep_study.toml") << "scene = \"x.toml\"\n" << header.substr(1, header.size() - 3)
+                                         << " = 1\n";
+  const StudyResult s = parseStudyFile((dir / "deep_study.toml").string());
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors[0].line, 2);
+  // Through --set, a value nested that deep is a string, which the key refuses.
+  std::string value = "[";
+  for (int k = 0; k < 1200; ++k) value += "1.5,";
+  value += "1.5]";
+  const auto errors = errorsWith("capillary_two_cells.toml", "domain.dx=" + value);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].key, "domain.dx");
+  // A string or a comment full of dots is no key: the shipped scene with one still parses.
+  std::ifstream f(kScenes + "capillary_two_cells.toml");
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  text = "# " + std::string(5000, '.') + "\nnotes_dots = \"" + std::string(5000, '.') + "\"\n" + text;
+  const ParseResult dots = parseSceneString(text, "dots.toml");
+  ASSERT_EQ(dots.errors.size(), 1u);  // the unknown key only, found after parsing
+  EXPECT_EQ(dots.errors[0].key, "notes_dots") << dots.errors[0].format();
 }

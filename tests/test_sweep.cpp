@@ -683,8 +683,11 @@ TEST(Sensitivity, TablesEveryKnobAgainstTheReferenceAndTheReplicaSpread) {
 // decodes, and the findings table has one row per finding of the study.
 TEST(Report, OpensInAHeadlessBrowserWithEveryImageAndFinding) {
   const fs::path dir = scratch("report");
-  const fs::path study = spacingStudy(dir);
-  ASSERT_EQ(sh(kBin + " sweep " + study.string() +
+  // A study file whose name has a space and a non-ASCII letter: the page's links to its figures
+  // (in a folder named after the study) must be percent-encoded byte by byte.
+  const fs::path study = dir / "my spacing \xc3\xa9.toml";
+  fs::rename(spacingStudy(dir), study);
+  ASSERT_EQ(sh(kBin + " sweep '" + study.string() + "'" +
                " --dx 0.4e-6 --set output.interval=4e-6 --threads 1 --set time.end=2e-5 --out " +
                (dir / "out").string() + " 2>" + (dir / "sweep.log").string()), 0);
   ASSERT_EQ(sh(kBin + " report " + (dir / "out").string() + " --out " + (dir / "page" / "r.html").string() +

@@ -56,7 +56,11 @@ std::string href(const fs::path& target, const fs::path& page_dir) {
     if (!s.empty()) s += "/";
     for (unsigned char c : part.string()) {
       if (std::isalnum(c) || std::string("-_.~").find(char(c)) != std::string::npos) s += char(c);
-      else s += fmt("%%%02X", c);
+      else {
+        char hex[4];  // each byte as %XX, the byte taken unsigned (UTF-8 letters are > 127)
+        std::snprintf(hex, sizeof hex, "%%%02X", unsigned(c));
+        s += hex;
+      }
     }
   }
   return s;

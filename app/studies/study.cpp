@@ -7,6 +7,7 @@
 #include <set>
 
 #include "solver/base/file_io.hpp"
+#include "solver/base/toml_guard.hpp"
 
 namespace rbcflow {
 
@@ -70,6 +71,10 @@ StudyResult parseStudyFile(const std::string& path) {
     err.file = path;
     err.reason = "cannot read the study file: " + error;
     r.errors.push_back(err);
+    return r;
+  }
+  if (const auto deep = tomlNestingProblem(text)) {
+    r.errors.push_back({path, deep->line, deep->column, "", deep->reason});
     return r;
   }
   try {

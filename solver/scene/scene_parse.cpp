@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "solver/base/file_io.hpp"
+#include "solver/base/toml_guard.hpp"
 #include "solver/scene/scene_params.hpp"
 
 namespace rbcflow {
@@ -306,16 +307,20 @@ class SceneReader {
   // string. `key` is the full path ("cells[0].radius") the value is now attributed to.
   void setOverride(toml::table& section, const std::string& name, const std::string& key,
                    const std::string& value) {
-    try {
-      toml::table parsed =
-          toml::parse(std::string_view("v = " + value), std::string_view(kSetFile));
-      if (parsed.size() == 1 && parsed.contains("v")) {
-        section.insert_or_assign(name, std::move(*parsed.get("v")));
-        from_set_.insert(key);
-        return;
+    // A value nested too deep for the parser (tomlNestingProblem) is taken as the string it
+    // spells, and refused by its key's type.
+    const std::string text = "v = " + value;
+    if (!tomlNestingProblem(text)) {
+      try {
+        toml::table parsed = toml::parse(std::string_view(text), std::string_view(kSetFile));
+        if (parsed.size() == 1 && parsed.contains("v")) {
+          section.insert_or_assign(name, std::move(*parsed.get("v")));
+          from_set_.insert(key);
+          return;
+        }
+      } catch (const toml::parse_error&) {
+        // Not TOML: a bare word such as wall is taken as the string it spells.
       }
-    } catch (const toml::parse_error&) {
-      // Not TOML: a bare word such as wall is taken as the string it spells.
     }
     section.insert_or_assign(name, value);
     from_set_.insert(key);
@@ -445,6 +450,8 @@ ParseResult parseSceneFile(const std::string& path, const std::vector<std::strin
 ParseResult parseSceneString(const std::string& text, const std::string& source_name,
                              const std::vector<std::string>& overrides) {
   toml::table doc;
+  if (const auto deep = tomlNestingProblem(text))
+    return {std::nullopt, {{source_name, deep->line, deep->column, "", deep->reason}}};
   try {
     doc = toml::parse(std::string_view(text), std::string_view(source_name));
   } catch (const toml::parse_error& e) {
