@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/run/exit_codes.hpp"
+#include "app/studies/report.hpp"
 #include "app/studies/sweep.hpp"
 #include "app/studies/sweep_mpi.hpp"
 #include "app/studies/sweep_record.hpp"
@@ -224,4 +225,22 @@ TEST(SweepRecord, AWronglyTypedFieldIsNamed) {
   EXPECT_EQ(r.variations[0].t, 4e-4);
   EXPECT_EQ(r.variations[0].steps, 10u);
   EXPECT_EQ(r.variations[0].versions, (std::vector<std::string>{"", "x"}));
+}
+
+// A sweep.json with a wrongly typed field: the report refuses the folder naming the file and
+// the field (rbcflow report exits 2), and a sweep into it says so and starts its record anew.
+TEST(SweepRecord, AWronglyTypedRecordStopsTheReportAndIsReplacedByASweep) {
+  const SweepPlan plan = planOf(kRoot / "bad_record", {1});
+  fs::create_directories(plan.out);
+  std::ofstream(plan.out / "sweep.json") << R"({"studies": [], "variations": [{"study": 5}]})";
+  try {
+    writeReport({{plan.out.string()}, (plan.out / "r.html").string()});
+    ADD_FAILURE() << "the report accepted the record";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (plan.out / "sweep.json").string() + ": variations[0].study: is a number, expected a string");
+  }
+  FakeRanks ranks(1);
+  EXPECT_EQ(executeSweep(plan, optionsFor(plan), &ranks), kExitOk);
+  EXPECT_EQ(readSweepRecord(plan.out / "sweep.json").variations.at(0).status, "complete");
 }
