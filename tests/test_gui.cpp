@@ -2,6 +2,8 @@
 // parser, the view thread, several edits as one, and `rbcflow gui` end to end under Xvfb (a
 // script and a real key press drive it; the screenshot and the solver's state are checked).
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -207,7 +209,27 @@ TEST(GuiScript, ParsesEveryActionAndNamesBadLines) {
   for (std::size_t i = 0; i < expected.size(); ++i)
     EXPECT_EQ(bad.errors[i].format().rfind(expected[i], 0), 0u) << bad.errors[i].format();
   EXPECT_EQ(parseGuiScript("/nonexistent/script.txt").errors.at(0).format(),
-            "/nonexistent/script.txt: cannot read the script file");
+            "/nonexistent/script.txt: cannot read the script file: No such file or directory");
+}
+
+// A script is read as a scene file is: a regular file of at most 4 MB (/dev/zero was read until
+// memory ran out, a FIFO hung the window, a folder was an empty script), and a wait is bounded
+// (1e10 s overflowed the clock's nanoseconds and was skipped at once).
+TEST(GuiScript, OnlyARegularFileIsReadAndAWaitIsBounded) {
+  for (const char* path : {"/dev/zero", "/tmp"}) {
+    const ScriptResult r = parseGuiScript(path);
+    ASSERT_EQ(r.errors.size(), 1u) << path;
+    EXPECT_NE(r.errors[0].format().find("cannot read the script file: "), std::string::npos) << path;
+  }
+  const std::string fifo = "/tmp/rbcflow_gui_script_fifo";
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(parseGuiScript(fifo).errors.size(), 1u);  // refused without opening it: no hang
+  ::unlink(fifo.c_str());
+  const ScriptResult r = parseGuiScriptString("wait 3600\nwait 1e10\n", "w.txt");
+  ASSERT_EQ(r.errors.size(), 1u);
+  EXPECT_EQ(r.errors[0].format(), "w.txt:2:1: wait: 1e10 s is more than the 3600 s a script may wait");
+  EXPECT_EQ(r.actions.size(), 1u);
 }
 
 // One table of verbs: every ScriptVerb has exactly one row, and each row's name parses back to

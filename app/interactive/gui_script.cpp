@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "solver/base/file_io.hpp"
+
 namespace rbcflow::app {
 
 const std::vector<ScriptVerbInfo>& scriptVerbs() {
@@ -90,21 +92,27 @@ ScriptResult parseGuiScriptString(const std::string& text, const std::string& fi
         a.numbers.push_back(x);
       }
     }
+    // A wait longer than a script may hold the window (1e10 s also overflows the clock).
+    if (numbers_ok && a.verb == ScriptVerb::Wait && a.numbers[0] > kMaxScriptWaitSeconds) {
+      bad("wait: " + a.args[0] + " s is more than the " + std::to_string(int(kMaxScriptWaitSeconds)) +
+          " s a script may wait");
+      numbers_ok = false;
+    }
     if (numbers_ok) r.actions.push_back(std::move(a));
   }
   return r;
 }
 
 ScriptResult parseGuiScript(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
+  // A regular file of a scene file's size at most: /dev/zero, a FIFO or a folder is refused
+  // instead of read until memory runs out, waited on, or taken as an empty script.
+  std::string text, error;
+  if (!readTextFile(path, kMaxTextFileBytes, text, error)) {
     ScriptResult r;
-    r.errors.push_back({path, 0, 0, "", "cannot read the script file"});
+    r.errors.push_back({path, 0, 0, "", "cannot read the script file: " + error});
     return r;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseGuiScriptString(text.str(), path);
+  return parseGuiScriptString(text, path);
 }
 
 }  // namespace rbcflow::app

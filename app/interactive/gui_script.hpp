@@ -48,6 +48,10 @@ struct ScriptAction {
   int line = 0;                   // 1-based line in the file
 };
 
+// The longest `wait` a script may ask for [s] (its wall-clock waits for the simulation,
+// wait_time, are bounded by the window: 600 s).
+constexpr double kMaxScriptWaitSeconds = 3600;
+
 struct ScriptResult {
   std::vector<ScriptAction> actions;
   std::vector<SceneError> errors;  // file, line and reason for each bad line
