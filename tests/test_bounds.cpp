@@ -104,9 +104,13 @@ TEST(Bounds, ThreadCountsAreBoundedOnTheCommandLineAndInTheEnvironment) {
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find("from 1 to 256"), std::string::npos) << r.err;
   }
-  const Result env = runBin("check " + kScenes + "poiseuille.toml", "OMP_NUM_THREADS=100000");
-  EXPECT_EQ(env.code, 2);
-  EXPECT_NE(env.err.find("OMP_NUM_THREADS"), std::string::npos) << env.err;
+  // Also a value that only starts with a number ("2abc", "1e3").
+  for (const char* value : {"100000", "2abc", "1e3"}) {
+    const Result env = runBin("check " + kScenes + "poiseuille.toml", std::string("OMP_NUM_THREADS=") + value);
+    EXPECT_EQ(env.code, 2) << value;
+    EXPECT_NE(env.err.find("OMP_NUM_THREADS"), std::string::npos) << env.err;
+  }
+  EXPECT_EQ(runBin("check " + kScenes + "poiseuille.toml", "OMP_NUM_THREADS=2").code, 0);
   const Result dx = runBin("run " + kScenes + "poiseuille.toml --dx nan");
   EXPECT_EQ(dx.code, 2);
   EXPECT_NE(dx.err.find("not a finite number"), std::string::npos) << dx.err;

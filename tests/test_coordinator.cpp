@@ -228,7 +228,8 @@ TEST(SweepRecord, AWronglyTypedFieldIsNamed) {
 }
 
 // A sweep.json with a wrongly typed field: the report refuses the folder naming the file and
-// the field (rbcflow report exits 2), and a sweep into it says so and starts its record anew.
+// the field (rbcflow report exits 2), and a sweep into it says so, keeps it aside and starts
+// its record anew.
 TEST(SweepRecord, AWronglyTypedRecordStopsTheReportAndIsReplacedByASweep) {
   const SweepPlan plan = planOf(kRoot / "bad_record", {1});
   fs::create_directories(plan.out);
@@ -243,4 +244,5 @@ TEST(SweepRecord, AWronglyTypedRecordStopsTheReportAndIsReplacedByASweep) {
   FakeRanks ranks(1);
   EXPECT_EQ(executeSweep(plan, optionsFor(plan), &ranks), kExitOk);
   EXPECT_EQ(readSweepRecord(plan.out / "sweep.json").variations.at(0).status, "complete");
+  EXPECT_TRUE(fs::exists(plan.out / "sweep.json.unreadable"));  // kept aside, not lost
 }

@@ -73,7 +73,7 @@ TEST(Layers, NoFileIncludesAboveItsLayer) {
                              m[1].str() + (to.empty() ? " (in no layer)" : " (" + to + ")"));
       }
     }
-  // Every source file of the three libraries was read (about 150 today).
+  // Every source file of the three libraries was read (about 130 today).
   EXPECT_GT(files, 100u);
   for (const std::string& v : violations) ADD_FAILURE() << v;
 }

@@ -581,6 +581,23 @@ TEST(Replicas, RunWritesEachReplicaAndTheirEnsemble) {
   EXPECT_GE(hi.back(), std::max(u0.back(), u1.back()) * (1 - 1e-12));
 }
 
+// run --replicas into a folder whose replica_0 holds another scene's run: refused with exit 2,
+// naming it, as rbcflow run refuses another run's folder; --overwrite replaces it.
+TEST(Replicas, RunRefusesAReplicaFolderOfAnotherRunUnlessOverwrite) {
+  const fs::path dir = scratch("run_replicas_other");
+  const std::string poiseuille = RBCFLOW_SOURCE_DIR "/assets/scenes/poiseuille.toml";
+  ASSERT_EQ(sh(kBin + " run " + poiseuille + " --set time.end=2e-5 --set output.interval=0 --out " +
+               (dir / "r" / "replica_0").string() + " 2>/dev/null"), 0);
+  const std::string replicas = kBin + " run " + kScene + kCoarse +
+                               " --set time.end=2e-6 --replicas 2 --out " + (dir / "r").string();
+  EXPECT_EQ(sh(replicas + " 2>" + (dir / "log").string()), 2);
+  std::ifstream f(dir / "log");
+  const std::string log((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("replica_0 holds the output of another run"), std::string::npos) << log;
+  EXPECT_EQ(sh(replicas + " --overwrite 2>/dev/null"), 0);
+  EXPECT_TRUE(fs::exists(dir / "r" / "ensemble.h5"));
+}
+
 // replicas = 2 in a study: each variation is two jobs in DIR/<study>/<variation>/replica_<r>,
 // recorded with their index in sweep.json, and ensemble.h5 is written beside them; a rerun runs
 // nothing, also when the replicas are in the one-study layout of earlier versions.

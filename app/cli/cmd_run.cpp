@@ -59,7 +59,7 @@ void printCellSummary(const Simulation& sim) {
 int runCommand(const RunOptions& o) {
   // --replicas: a plan of runs that differ only by their lattice seed (app/studies/replicas.hpp).
   if (o.replicas > 1) {
-    ReplicaOptions r{o.scene, o.overrides, o.out, o.dx, o.threads, o.replicas};
+    ReplicaOptions r{o.scene, o.overrides, o.out, o.dx, o.threads, o.replicas, o.overwrite};
     if (o.frames || o.movie) r.overrides.push_back("render.frames=true");
     if (o.movie) r.overrides.push_back("render.movie=true");
     return runReplicas(r);

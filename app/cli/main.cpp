@@ -44,9 +44,10 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("OMP_NUM_THREADS")) {
     char* end = nullptr;
     const long v = std::strtol(env, &end, 10);
-    if (end == env || v < 1 || v > kMaxThreads) {
-      std::fprintf(stderr, "rbcflow: OMP_NUM_THREADS=%.20s: threads must be from 1 to %d\n", env,
-                   kMaxThreads);
+    // The whole value a whole number: "2abc" and "1e3" are not thread counts.
+    if (end == env || *end != '\0' || v < 1 || v > kMaxThreads) {
+      std::fprintf(stderr, "rbcflow: OMP_NUM_THREADS=%.20s: threads must be a whole number from 1 "
+                   "to %d\n", env, kMaxThreads);
       return kExitBadInput;
     }
   }

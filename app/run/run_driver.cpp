@@ -311,7 +311,14 @@ RunResult RunDriver::advance(const std::atomic<bool>& stop, const OnStep& on_ste
     RunResult r = ended(RunStatus::Complete);
     if (!output.glDescription().empty())
       r.notes.push_back("frames drawn with OpenGL " + output.glDescription());
-    plotsAndMovie(out_, spec_, true, r.notes);
+    // The run is complete and its files closed; plots or a movie the scene asked for and that
+    // cannot be made fail the run, with the notes so far.
+    try {
+      plotsAndMovie(out_, spec_, true, r.notes);
+    } catch (const std::exception& e) {
+      r.status = RunStatus::Failed;
+      r.message = e.what();
+    }
     return r;
   } catch (const std::exception& e) {
     RunResult r = ended(RunStatus::Failed);

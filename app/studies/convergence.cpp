@@ -65,7 +65,8 @@ int convergenceStudy(const ConvergenceOptions& o) {
   const std::string scene = std::string(RBCFLOW_ASSET_DIR) + "/scenes/capillary_one_cell.toml";
   const std::vector<std::string> overrides = {"domain.length=5.04e-5", "drive.band_width=1.2e-6",
                                               "time.end=" + formatNumber(o.end),
-                                              "output.interval=" + formatNumber(o.end / 2)};
+                                              "output.interval=" + formatNumber(o.end / 2),
+                                              "output.plots=false"};
   SweepPlan plan;
   plan.out = !o.out.empty() ? fs::path(o.out) : fs::path("out") / "convergence";
   plan.studies.push_back({scene, "convergence", "the single-cell capillary against the spacing", ""});
@@ -88,9 +89,11 @@ int convergenceStudy(const ConvergenceOptions& o) {
     rows[i].nodes = spec->cells.at(0).nodes;
     plan.jobs.push_back(std::move(j));
   }
+  // No checkpoints by wall time: a run's wall seconds are its stepping and its rows.
   SweepOptions so;
   so.out = plan.out.string();
   so.threads = o.threads;
+  so.checkpoint_seconds = 0;
   const int code = executeSweep(plan, so, mpi.get());
   if (!coordinator || code == kExitInterrupted) return code;
 
@@ -123,10 +126,11 @@ int convergenceStudy(const ConvergenceOptions& o) {
     if (r.failure.empty() && (!finest || r.dx < finest->dx)) finest = &r;
   const double t1 = o.end / 2 * 1e3, t2 = o.end * 1e3;  // [ms]
   if (!o.json)
-    std::printf("single-cell capillary (L = 50.4 um, D = 9.6 um, dP = 512.5 Pa), runs in %s; "
-                "differences to dx = %.3g um\n"
+    std::printf("single-cell capillary (L = 50.4 um, D = 9.6 um, dP = 512.5 Pa), %s thread%s per "
+                "run, runs in %s; differences to dx = %.3g um\n"
                 " dx [um] nodes particles   steps  wall [s]   DI(%.3g ms)   diff  u(%.3g ms) [m/s]"
                 "     diff   DI(%.3g ms)   diff  u(%.3g ms) [m/s]     diff  max drho  leaks\n",
+                o.threads > 0 ? std::to_string(o.threads).c_str() : "all", o.threads == 1 ? "" : "s",
                 plan.out.c_str(), finest ? finest->dx * 1e6 : 0, t1, t1, t2, t2);
   bool failed = false;
   for (const ConvergenceRow& r : rows) {

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "app/run/exit_codes.hpp"
+#include "app/run/run_output.hpp"
 #include "app/studies/ensemble.hpp"
 #include "app/studies/sweep.hpp"
 #include "app/studies/sweep_mpi.hpp"
@@ -42,13 +43,23 @@ int runReplicas(const ReplicaOptions& o) {
     if (!prepareSweepJob(j, coordinator, "replica " + std::to_string(r) + ": ")) return kExitBadInput;
     plan.jobs.push_back(std::move(j));
   }
+  // A replica folder holding a run that is not this replica's (another scene, or a run that
+  // cannot continue) is replaced only when asked, as rbcflow run does.
+  if (coordinator && !o.overwrite)
+    for (const SweepJob& j : plan.jobs)
+      if (folderRunId(j.dir) && inspectRunFolder(j.dir, j).kind == FolderState::Fresh) {
+        std::fprintf(stderr, "rbcflow: %s holds the output of another run; use another --out, or "
+                     "--overwrite to replace it\n", j.dir.c_str());
+        return kExitBadInput;
+      }
   SweepOptions so;
   so.out = plan.out.string();
   so.threads = o.threads;
   const int code = executeSweep(plan, so, mpi.get());
   if (!coordinator || code != kExitOk) return code;
 
-  // The ensemble, written by the sweep once every replica was complete.
+  // The ensemble: the sweep wrote it once every replica was complete; the same summary again
+  // here, for the plots and the table.
   try {
     std::vector<fs::path> dirs;
     for (const SweepJob& j : plan.jobs) dirs.push_back(j.dir);

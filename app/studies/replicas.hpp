@@ -17,9 +17,11 @@ struct ReplicaOptions {
   double dx = 0;                       // > 0: every replica at this spacing [m]
   int threads = 0;                     // OpenMP threads per run; 0: all cores
   int replicas = 2;
+  bool overwrite = false;  // replace a replica folder that holds another run (else exit 2)
 };
-// The sweep's exit code (0 all complete, 2 bad input, 3 a replica failed, 130 interrupted; 1
-// when the ensemble cannot be written).
+// The sweep's exit code (0 all complete, 2 bad input or a replica folder that holds another
+// run, 3 a replica failed, whatever the cause, 130 interrupted; 1 when the ensemble cannot be
+// written). As in every sweep, each run writes a checkpoint every 60 s of wall time.
 int runReplicas(const ReplicaOptions& o);
 
 }  // namespace rbcflow::app

@@ -323,10 +323,13 @@ json runSweepJob(const SweepJob& job, const SweepOptions& o, bool fresh,
   r["status"] = result.status == RunStatus::Complete      ? "complete"
                 : result.status == RunStatus::Interrupted ? "interrupted"
                                                           : "failed";
+  // Why it failed: the run's own message (a bad scene, an I/O error), or for a divergence the
+  // status its diagnostics were closed with (which cell, which term, when).
+  const bool file_says = result.status == RunStatus::Diverged && !status.empty() && status != "running";
   if (code != kExitOk && code != kExitInterrupted)
-    r["cause"] = !status.empty() && status != "running" ? status
-                 : !result.message.empty()              ? result.message
-                                                        : "exit code " + std::to_string(code);
+    r["cause"] = file_says                 ? status
+                 : !result.message.empty() ? result.message
+                                           : "exit code " + std::to_string(code);
   r["version"] = RBCFLOW_VERSION;  // the binary that ran this attempt
   copyRunKeys(r, s);
   return r;
@@ -409,7 +412,11 @@ class Coordinator {
     try {
       old = readSweepRecord(file);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "rbcflow sweep: %s; starting its record anew\n", e.what());
+      // Kept aside, not overwritten: it may hold other studies' records and failure causes.
+      const fs::path aside = file.string() + ".unreadable";
+      fs::rename(file, aside, ec);
+      std::fprintf(stderr, "rbcflow sweep: %s; kept as %s, starting the record anew\n", e.what(),
+                   aside.c_str());
       return;
     }
     // A study this sweep does not run keeps its records, so that a sweep of one study into the
@@ -700,10 +707,15 @@ class Coordinator {
     if (local_thread_.joinable()) local_thread_.join();
     local_ = std::make_shared<Local>();
     local_thread_ = std::thread([this, j, fresh, l = local_] {
-      json r = runSweepJob(plan_.jobs[std::size_t(j)], o_, fresh, g_stop, [l](double f) {
-        std::lock_guard<std::mutex> g(l->m);
-        l->fraction = f;
-      });
+      json r;
+      try {
+        r = runSweepJob(plan_.jobs[std::size_t(j)], o_, fresh, g_stop, [l](double f) {
+          std::lock_guard<std::mutex> g(l->m);
+          l->fraction = f;
+        });
+      } catch (...) {  // an HDF5 exception is no std::exception: the job fails, the sweep goes on
+        r = {{"status", "failed"}, {"cause", "an exception in the run's thread"}};
+      }
       std::lock_guard<std::mutex> g(l->m);
       l->result = std::move(r);
       l->done = true;
