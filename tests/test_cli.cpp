@@ -563,3 +563,70 @@ TEST(Cli, RunAtAnotherSpacingRescalesTheCellsInTheResolvedScene) {
   EXPECT_EQ(run("check " + (out / "scene.resolved.toml").string()), 0);
   EXPECT_EQ(run("run --restart " + (out / "checkpoint.h5").string() + " --dx 2e-7"), 2);
 }
+
+namespace {
+
+// Wait until `file` names its holder (the first writer has taken its folder's lock); false after
+// 60 s.
+bool waitForHolder(const fs::path& file) {
+  for (int k = 0; k < 600; ++k) {
+    if (!text(file).empty()) return true;
+    usleep(100000);
+  }
+  return false;
+}
+
+}  // namespace
+
+// One writer per folder: while a run writes a folder, a second run into it is refused with exit
+// 2 naming the first (host, pid), before it writes anything; the first's output is then the same,
+// dataset for dataset, as a run alone. Before, the second truncated the first's diagnostics.
+TEST(Cli, ASecondRunIntoAFolderBeingWrittenIsRefusedNamingTheFirst) {
+  const fs::path dir = scratch("lock_run");
+  const std::vector<std::string> scene = {"run", kScenes + "capillary_two_cells.toml", "--dx", "4e-7",
+                                          "--set", "time.end=4e-5", "--set", "output.interval=1e-5",
+                                          "--set", "output.vtk=false", "--set", "output.plots=false"};
+  auto into = [&](const fs::path& out) {
+    std::vector<std::string> a = scene;
+    a.insert(a.end(), {"--out", out.string()});
+    return a;
+  };
+  const pid_t first = start(into(dir / "shared"), dir / "first.log");
+  ASSERT_TRUE(waitForHolder(dir / "shared" / ".rbcflow.lock")) << text(dir / "first.log");
+  const pid_t second = start(into(dir / "shared"), dir / "second.log");
+  EXPECT_EQ(exitCode(second), 2);
+  const std::string err = text(dir / "second.log");
+  EXPECT_NE(err.find("is being written by another rbcflow (run on "), std::string::npos) << err;
+  EXPECT_NE(err.find("pid " + std::to_string(first)), std::string::npos) << err;
+  ASSERT_EQ(exitCode(first), 0) << text(dir / "first.log");
+  // The lock is released with the run: a run alone, then the same into the shared folder again.
+  EXPECT_TRUE(text(dir / "shared" / ".rbcflow.lock").empty());
+  ASSERT_EQ(exitCode(start(into(dir / "alone"), dir / "alone.log")), 0);
+  for (const char* name : {"/cells/cell_0/di", "/cells/cell_1/velocity_x", "/global/flow_rate"})
+    EXPECT_EQ(datasetBytes(dir / "shared" / "diagnostics.h5", name),
+              datasetBytes(dir / "alone" / "diagnostics.h5", name)) << name;
+}
+
+// The same for sweeps: a second sweep into a sweep folder that another is writing is refused,
+// naming it; the first completes. A lock file left by a process that died is taken over.
+TEST(Cli, ASecondSweepIntoAFolderBeingWrittenIsRefused) {
+  const fs::path dir = scratch("lock_sweep");
+  fs::create_directories(dir);
+  std::ofstream(dir / "st.toml") << "scene = \"" << kScenes << "capillary_two_cells.toml\"\n"
+                                 << "[[variation]]\nname = \"a\"\nset = [\"time.end=4e-5\", "
+                                    "\"output.vtk=false\", \"output.plots=false\"]\n";
+  const std::vector<std::string> sweep = {"sweep", (dir / "st.toml").string(), "--dx", "4e-7",
+                                          "--threads", "1", "--out", (dir / "out").string()};
+  const pid_t first = start(sweep, dir / "first.log");
+  ASSERT_TRUE(waitForHolder(dir / "out" / ".rbcflow.lock")) << text(dir / "first.log");
+  EXPECT_EQ(exitCode(start(sweep, dir / "second.log")), 2);
+  const std::string err = text(dir / "second.log");
+  EXPECT_NE(err.find("is being written by another rbcflow (sweep on "), std::string::npos) << err;
+  ASSERT_EQ(exitCode(first), 0) << text(dir / "first.log");
+  EXPECT_NE(text(dir / "out" / "sweep.json").find("\"complete\""), std::string::npos);
+  // A holder that is gone (its line left behind, nobody holding the lock) is taken over.
+  std::ofstream(dir / "out" / ".rbcflow.lock") << "sweep on elsewhere, pid 1, since then\n";
+  EXPECT_EQ(exitCode(start(sweep, dir / "third.log")), 0);
+  EXPECT_NE(text(dir / "third.log").find("took over the folder's lock of sweep on elsewhere"),
+            std::string::npos) << text(dir / "third.log");
+}

@@ -87,6 +87,9 @@ int runCommand(const RunOptions& o) {
                    r.message.c_str());
     return exitCode(r.status);
   }
+  if (!run->tookOverLockOf().empty())
+    std::fprintf(stderr, "rbcflow: took over the folder's lock of %s (no longer running)\n",
+                 run->tookOverLockOf().c_str());
   const Simulation& sim = run->simulation();
   std::fprintf(stderr, "rbcflow: %s: %zu fluid + %zu wall particles, h = %g m, c0 = %g m/s%s\n",
                run->restarted() ? o.restart.c_str() : o.scene.c_str(), sim.particles().n_fluid,

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "app/run/folder_lock.hpp"
 #include "app/run/movie.hpp"
 #include "app/run/run_output.hpp"
 #include "render/plots.hpp"
@@ -113,6 +114,8 @@ struct RunDriver::Schedule {
 
 RunDriver::~RunDriver() = default;
 
+const std::string& RunDriver::tookOverLockOf() const { return lock_->tookOverFrom(); }
+
 std::unique_ptr<RunDriver> RunDriver::open(const RunRequest& o, RunResult& error) {
   error = RunResult{};
   error.status = RunStatus::BadInput;
@@ -161,6 +164,12 @@ std::unique_ptr<RunDriver> RunDriver::open(const RunRequest& o, RunResult& error
     if (ec)
       return fail(RunStatus::Failed,
                   out.string() + ": cannot create output folder (" + ec.message() + ")");
+    // One writer per folder, before anything in it is read or written.
+    try {
+      run->lock_ = FolderLock::take(out, "run");
+    } catch (const FolderLock::Held& e) {
+      return fail(RunStatus::BadInput, e.what());
+    }
     const std::string resolved = writeSceneToml(*spec);
 
     // A run folder belongs to its run: a new run, or a restart of another run, does not replace

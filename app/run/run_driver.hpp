@@ -79,6 +79,9 @@ class RunDriver {
   const Simulation& simulation() const { return *sim_; }
   const std::filesystem::path& out() const { return out_; }
   bool restarted() const { return restarted_; }
+  // The holder of the folder's lock this run took over (a process gone without releasing it),
+  // or "".
+  const std::string& tookOverLockOf() const;
 
  private:
   RunDriver() = default;
@@ -90,6 +93,7 @@ class RunDriver {
   bool restarted_ = false;
   std::string resolved_, run_id_;
   double checkpoint_seconds_ = 0;
+  std::unique_ptr<class FolderLock> lock_;  // held from open() to the driver's end
   std::unique_ptr<Simulation> sim_;
   std::unique_ptr<class RunOutput> output_;
   std::unique_ptr<Schedule> schedule_;

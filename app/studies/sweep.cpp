@@ -19,6 +19,7 @@
 #include <set>
 #include <thread>
 
+#include "app/run/folder_lock.hpp"
 #include "app/run/run_driver.hpp"
 #include "app/studies/ensemble.hpp"
 #include "app/studies/study.hpp"
@@ -1027,6 +1028,23 @@ int executeSweep(const SweepPlan& plan_in, const SweepOptions& o, SweepTransport
     mpi->setExitCode(code);
     return code;
   }
+  // One coordinator per sweep folder: a second sweep into it is refused, naming the first.
+  std::unique_ptr<FolderLock> lock;
+  try {
+    lock = FolderLock::take(plan->out, "sweep");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rbcflow sweep: %s\n", e.what());
+    if (mpi) {  // the other ranks wait for work: they are sent home
+      std::vector<int> ranks;
+      for (int r = 1; r < mpi->size(); ++r) ranks.push_back(r);
+      mpi->stopAll(ranks);
+      mpi->setExitCode(kExitBadInput);
+    }
+    return kExitBadInput;
+  }
+  if (!lock->tookOverFrom().empty())
+    std::fprintf(stderr, "rbcflow sweep: took over the folder's lock of %s (no longer running)\n",
+                 lock->tookOverFrom().c_str());
   Coordinator c(*plan, o, mpi);
   const int code = c.run();
   if (mpi) mpi->setExitCode(code);
