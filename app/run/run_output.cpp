@@ -13,6 +13,7 @@
 
 #include "render/polydata.hpp"
 
+#include "solver/io/h5_text.hpp"
 #include "solver/scene/scene_params.hpp"
 #include "solver/scene/scene_parse.hpp"
 
@@ -27,17 +28,15 @@ namespace {
 // keys (the end time, stiffnesses, output) may change on a restart.
 void checkSameScene(const fs::path& diag, const SceneSpec& spec) {
   if (!fs::exists(diag)) return;
-  std::string old_text;
+  std::optional<std::string> old_text;
   try {
-    H5::Exception::dontPrint();
-    H5::H5File f(diag.string(), H5F_ACC_RDONLY);
-    H5::Attribute a = f.openAttribute("scene");
-    a.read(a.getStrType(), old_text);
+    old_text = fileTextAttr(diag.string(), "scene");
   } catch (const H5::Exception&) {
+  }
+  if (!old_text)
     throw std::runtime_error(diag.string() + ": not a diagnostics file of rbcflow (no scene "
                              "attribute); continue into another folder with --out");
-  }
-  const ParseResult old = parseSceneString(old_text, diag.string());
+  const ParseResult old = parseSceneString(*old_text, diag.string());
   if (!old.spec) throw std::runtime_error(diag.string() + ": its scene attribute does not parse");
   const SceneDiff diff = sceneDiff(*old.spec, spec);
   if (const SceneChange* c = diff.firstAtLeast(EditPolicy::Fixed))
@@ -72,12 +71,7 @@ std::optional<std::string> folderRunId(const fs::path& dir) {
     if (!fs::is_regular_file(dir / name, ec)) continue;
     if (!found) found = "";
     try {
-      H5::H5File f((dir / name).string(), H5F_ACC_RDONLY);
-      if (!f.attrExists("run_id")) continue;
-      H5::Attribute a = f.openAttribute("run_id");
-      std::string id;
-      a.read(a.getStrType(), id);
-      return id;
+      if (const auto id = fileTextAttr((dir / name).string(), "run_id")) return id;
     } catch (const H5::Exception&) {  // a .part left by a killed run may not open
     }
   }

@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "solver/io/h5_text.hpp"
 #include "solver/model/cell_roles.hpp"
 
 namespace rbcflow {
@@ -51,15 +52,6 @@ const std::vector<double>& RunSeries::Cell::operator[](std::string_view name) co
 
 namespace {
 
-// The root text attribute `name`, or "" when the file has none.
-std::string rootText(H5::H5File& f, const char* name) {
-  if (!f.attrExists(name)) return "";
-  H5::Attribute a = f.openAttribute(name);
-  std::string s;
-  a.read(a.getStrType(), s);
-  return s;
-}
-
 // A series of doubles whose "unit" attribute must read `unit`.
 std::vector<double> readSeries(H5::H5File& f, const std::string& path, std::string_view unit) {
   H5::DataSet ds = f.openDataSet(path);
@@ -84,8 +76,8 @@ RunSeries readRunSeries(const fs::path& file) {
   try {
     H5::Exception::dontPrint();
     H5::H5File f(file.string(), H5F_ACC_RDONLY);
-    r.status = rootText(f, "status");
-    r.scene = rootText(f, "scene");
+    r.status = textAttr(f, "status").value_or("");
+    r.scene = textAttr(f, "scene").value_or("");
     H5::DataSet step = f.openDataSet("/global/step");
     r.step.resize(step.getSpace().getSimpleExtentNpoints());
     if (!r.step.empty()) step.read(r.step.data(), H5::PredType::NATIVE_UINT64);

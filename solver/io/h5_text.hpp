@@ -5,6 +5,7 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,23 @@ inline void setTextAttr(H5::H5Object& obj, const std::string& name, const std::s
   if (obj.attrExists(name)) obj.removeAttr(name);
   H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(value.size(), 1));
   obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, value.empty() ? " " : value);
+}
+
+// The scalar string attribute `name` of `obj`, or nullopt when it has none.
+inline std::optional<std::string> textAttr(H5::H5Object& obj, const std::string& name) {
+  if (!obj.attrExists(name)) return std::nullopt;
+  H5::Attribute a = obj.openAttribute(name);
+  std::string s;
+  a.read(a.getStrType(), s);
+  return s;
+}
+
+// The root attribute `name` of the HDF5 file `path` (a run's diagnostics, its journal or .part,
+// a checkpoint), nullopt when it has none; throws H5::Exception when the file does not open.
+inline std::optional<std::string> fileTextAttr(const std::string& path, const std::string& name) {
+  H5::Exception::dontPrint();
+  H5::H5File f(path, H5F_ACC_RDONLY);
+  return textAttr(f, name);
 }
 
 // Close `file`, written as `part`, and give it its final name `path` with the root attribute
