@@ -46,11 +46,18 @@ std::string esc(const std::string& s) {
 
 std::string fmt(const char* f, double v) { return formatf(f, v); }
 
-// A path as the page links it: relative to the page's folder, '/'-separated, each part escaped.
-std::string href(const fs::path& target, const fs::path& page_dir) {
+// A path relative to the page's folder (absolute only when none can be made), so that a page
+// names no folder of the machine it was made on.
+fs::path fromPage(const fs::path& target, const fs::path& page_dir) {
   std::error_code ec;
   fs::path rel = fs::relative(fs::absolute(target), fs::absolute(page_dir), ec);
   if (ec || rel.empty()) rel = fs::absolute(target);
+  return rel;
+}
+
+// A path as the page links it: relative to the page's folder, '/'-separated, each part escaped.
+std::string href(const fs::path& target, const fs::path& page_dir) {
+  const fs::path rel = fromPage(target, page_dir);
   std::string s;
   for (const auto& part : rel) {
     if (!s.empty()) s += "/";
@@ -275,8 +282,9 @@ ReportSummary writeReport(const ReportOptions& o) {
     fs::create_directories(sdir, ec);
 
     body << "<h2 id=\"" << esc(id) << "\">" << esc(s.title.empty() ? s.name : s.title) << "</h2>\n";
-    body << "<p class=\"small\">study <code>" << esc(s.file) << "</code> in sweep folder <code>"
-         << esc(fs::absolute(s.sweep_dir).lexically_normal().string()) << "</code>; "
+    body << "<p class=\"small\">study <code>" << esc(fromPage(s.file, page_dir).string())
+         << "</code> in sweep folder <code>" << esc(fromPage(s.sweep_dir, page_dir).string())
+         << "</code>; "
          << "findings: " << esc(s.findings_key.empty() ? "none (not one of the paper's studies)" : s.findings_key)
          << "</p>\n";
 
@@ -402,7 +410,7 @@ ReportSummary writeReport(const ReportOptions& o) {
       if (!v.host.empty()) ++hosts[v.host];
     std::string h;
     for (const auto& [name, n] : hosts) h += (h.empty() ? "" : ", ") + name;
-    meta << "<tr><td><code>" << esc(fs::absolute(o.dirs[k]).lexically_normal().string())
+    meta << "<tr><td><code>" << esc(fromPage(o.dirs[k], page_dir).string())
          << "</code></td><td>" << esc(j.version) << "</td><td>" << esc(j.updated) << "</td><td>"
          << j.ranks << " × " << j.threads_per_run << "</td><td>" << esc(h) << "</td><td>"
          << fmt("%.2f", j.cpu_seconds / 3600) << "</td><td>" << fmt("%.2f", j.wall_seconds / 3600)
